@@ -1,0 +1,176 @@
+//! Reading model files: RON parsing, validation, and turning problem sites into lines and columns.
+
+use std::path::{Path, PathBuf};
+
+use crate::error::{Location, ModelError, ModelErrorKind, ModelErrors};
+use crate::model::Model;
+use crate::spec::ModelSpec;
+use crate::validate::{Detail, Site, into_errors, validate};
+
+impl Model {
+    /// Validates a model written in code; errors carry no location.
+    ///
+    /// ```
+    /// use qcm_model::{Model, spec::*};
+    ///
+    /// let spec = ModelSpec {
+    ///     name: "heater".into(),
+    ///     actions: vec![ActionSpec { name: "power".into(), values: "0+".into(), doc: String::new() }],
+    ///     states: vec![StateSpec { name: "temp".into(), min: f64::NEG_INFINITY, max: f64::INFINITY, angle: false,
+    ///         unit: "C".into(), bearing: None, says: None, doc: String::new() }],
+    ///     relations: vec![RelationSpec {
+    ///         target: "d_temp".into(),
+    ///         parents: vec!["power".into()],
+    ///         regions: vec![RegionSpec { when: vec![], table: TableSpec(vec![("0".into(), "-".into()), ("+".into(), "+".into())]) }],
+    ///         ..Default::default()
+    ///     }],
+    ///     ..Default::default()
+    /// };
+    /// let model = Model::from_spec(&spec).unwrap();
+    /// assert!(model.id("d_temp").is_some());
+    /// ```
+    pub fn from_spec(spec: &ModelSpec) -> Result<Model, ModelErrors> {
+        validate(spec).map_err(|problems| ModelErrors(into_errors(problems, |_| None)))
+    }
+}
+
+/// Parses and validates a model from RON text; `file` names it in errors.
+pub fn load_str(source: &str, file: impl AsRef<Path>) -> Result<Model, ModelErrors> {
+    let file = file.as_ref().to_path_buf();
+    let spec = parse_spec(source, &file)?;
+    validate(&spec).map_err(|problems| {
+        ModelErrors(into_errors(problems, |site| {
+            Some(locate(source, &file, site))
+        }))
+    })
+}
+
+/// Parses a model file's text without validating it.
+pub fn parse_spec(source: &str, file: &Path) -> Result<ModelSpec, ModelErrors> {
+    ron::Options::default()
+        .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME)
+        .from_str::<ModelSpec>(source)
+        .map_err(|e| {
+            ModelErrors(vec![ModelError {
+                location: Some(Location {
+                    file: file.to_path_buf(),
+                    line: e.span.start.line,
+                    column: e.span.start.col,
+                }),
+                kind: ModelErrorKind::Syntax {
+                    message: e.code.to_string(),
+                },
+            }])
+        })
+}
+
+/// Reads, parses and validates a model file.
+pub fn load_file(path: impl AsRef<Path>) -> Result<Model, ModelErrors> {
+    let path = path.as_ref();
+    let source = std::fs::read_to_string(path).map_err(|e| {
+        ModelErrors(vec![ModelError {
+            location: Some(Location {
+                file: path.to_path_buf(),
+                line: 1,
+                column: 1,
+            }),
+            kind: ModelErrorKind::Io {
+                message: e.to_string(),
+            },
+        }])
+    })?;
+    load_str(&source, path)
+}
+
+/// Finds the text a problem refers to; falls back to the nearest enclosing item, then the file start.
+fn locate(source: &str, file: &PathBuf, site: &Site) -> Location {
+    let anchor = find_field(source, site.field, &site.literal, site.nth)
+        .or_else(|| find_field(source, site.field, &site.literal, 0));
+    let offset = anchor.map(|start| {
+        let found = match &site.detail {
+            Detail::None => None,
+            Detail::Literal(text) => find_quoted(source, start, text),
+            Detail::Region(idx) => find_nth_word(source, start, "when", *idx),
+            Detail::RegionLiteral(idx, text, nth) => find_nth_word(source, start, "when", *idx)
+                .and_then(|at| find_nth_quoted(source, at, text, *nth)),
+            Detail::Row(idx, text, nth) => find_nth_word(source, start, "when", *idx)
+                .and_then(|at| find_nth_key(source, at, text, *nth)),
+            Detail::Otherwise(text) => find_nth_word(source, start, "otherwise", 0)
+                .map(|at| find_nth_key(source, at, text, 0).unwrap_or(at)),
+        };
+        found.unwrap_or(start)
+    });
+    let (line, column) = line_col(source, offset.unwrap_or(0));
+    Location {
+        file: file.clone(),
+        line,
+        column,
+    }
+}
+
+/// The byte offset of the string literal in the `nth` occurrence of `field: "literal"`.
+fn find_field(source: &str, field: &str, literal: &str, nth: usize) -> Option<usize> {
+    let quoted = format!("\"{literal}\"");
+    let mut seen = 0;
+    let mut from = 0;
+    while let Some(pos) = source[from..].find(&quoted) {
+        let at = from + pos;
+        let before = source[..at].trim_end();
+        if let Some(before) = before.strip_suffix(':') {
+            if before.trim_end().ends_with(field) {
+                if seen == nth {
+                    return Some(at);
+                }
+                seen += 1;
+            }
+        }
+        from = at + quoted.len();
+    }
+    None
+}
+
+fn find_quoted(source: &str, from: usize, text: &str) -> Option<usize> {
+    find_nth_quoted(source, from, text, 0)
+}
+
+fn find_nth_quoted(source: &str, from: usize, text: &str, nth: usize) -> Option<usize> {
+    let quoted = format!("\"{text}\"");
+    let mut at = from;
+    for _ in 0..nth {
+        at += source[at..].find(&quoted)? + quoted.len();
+    }
+    source[at..].find(&quoted).map(|p| at + p)
+}
+
+/// The `nth` map key `"text":` at or after `from`.
+fn find_nth_key(source: &str, from: usize, text: &str, nth: usize) -> Option<usize> {
+    let quoted = format!("\"{text}\"");
+    let mut at = from;
+    let mut seen = 0;
+    loop {
+        let pos = source[at..].find(&quoted)? + at;
+        at = pos + quoted.len();
+        if source[at..].trim_start().starts_with(':') {
+            if seen == nth {
+                return Some(pos);
+            }
+            seen += 1;
+        }
+    }
+}
+
+fn find_nth_word(source: &str, from: usize, word: &str, nth: usize) -> Option<usize> {
+    let mut at = from;
+    for _ in 0..=nth {
+        let pos = source[at..].find(word)? + at;
+        at = pos + word.len();
+    }
+    Some(at - word.len())
+}
+
+fn line_col(source: &str, offset: usize) -> (usize, usize) {
+    let before = &source[..offset.min(source.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
+}

@@ -1,0 +1,231 @@
+//! The validated causal model: variables, relations, operating regions, and the queries planners need.
+
+use std::collections::BTreeMap;
+
+use qcm_algebra::{Domain, OperatingRegion, Sign, SignSet, TruthTable};
+
+/// Index of a variable in its [`Model`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct VarId(pub(crate) usize);
+
+impl VarId {
+    /// The index, for tables of per-variable values.
+    pub fn index(self) -> usize {
+        self.0
+    }
+}
+
+/// Index of a relation in its [`Model`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
+pub struct RelId(pub(crate) usize);
+
+impl RelId {
+    /// The index in [`Model::relations`].
+    pub fn index(self) -> usize {
+        self.0
+    }
+}
+
+/// What role a variable plays.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum VarKind {
+    /// Set by the agent.
+    Action,
+    /// A continuous quantity observed in the world.
+    State,
+    /// A quantity valued by signs (`0`/`+` for yes/no), observed in the world.
+    Discrete,
+    /// The time derivative of a state, or the change (event) of a discrete variable.
+    Change {
+        /// The variable that changes.
+        of: VarId,
+    },
+}
+
+/// One variable of the model.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Variable {
+    /// Its name.
+    pub name: String,
+    /// Its role.
+    pub kind: VarKind,
+    /// The values it can take.
+    pub domain: Domain,
+    /// An angle in degrees that wraps around its domain.
+    pub angle: bool,
+    /// Unit of the values.
+    pub unit: String,
+    /// The orientation variable that points at the same target as this distance.
+    pub bearing: Option<VarId>,
+    /// Its change variable `d_<name>`, for states and discrete variables.
+    pub change: Option<VarId>,
+    /// Plain-language phrase for reaching any goal on it.
+    pub says: Option<String>,
+    /// Plain-language phrases for reaching each value of a discrete variable.
+    pub says_by_sign: BTreeMap<Sign, String>,
+    /// What the variable is.
+    pub doc: String,
+}
+
+impl Variable {
+    /// Whether the variable has a current value in the world (a state or discrete variable).
+    pub fn is_observed(&self) -> bool {
+        matches!(self.kind, VarKind::State | VarKind::Discrete)
+    }
+
+    /// The phrase for reaching a goal on the variable, if the model gives one.
+    pub fn phrase(&self, sign: Option<Sign>) -> Option<&str> {
+        sign.and_then(|s| self.says_by_sign.get(&s))
+            .or(self.says.as_ref())
+            .map(String::as_str)
+    }
+}
+
+/// One operating region of a relation and its truth table.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Region {
+    /// Where the region holds.
+    pub when: OperatingRegion<VarId>,
+    /// The qualitative function there.
+    pub table: TruthTable,
+}
+
+/// Which truth table of a relation is active.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum RegionIdx {
+    /// One of [`Relation::regions`].
+    Listed(usize),
+    /// The [`Relation::otherwise`] table.
+    Otherwise,
+}
+
+/// A qualitative function `Q(target) = QF(Q(parents))`, one truth table per operating region.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Relation {
+    /// The variable whose sign it gives.
+    pub target: VarId,
+    /// The direct causes, in row order.
+    pub parents: Vec<VarId>,
+    /// Operating regions in file order.
+    pub regions: Vec<Region>,
+    /// The table for the rest of the context space.
+    pub otherwise: Option<TruthTable>,
+    /// The template instance it came from, such as `pcg(e=red)`.
+    pub instance: Option<String>,
+    /// Why it holds.
+    pub doc: String,
+}
+
+impl Relation {
+    /// The active region for the current values (`None` for a missing value where no `otherwise` catches it).
+    ///
+    /// At a landmark shared by two regions the first listed wins.
+    pub fn active(&self, value: impl Fn(VarId) -> Option<f64>) -> Option<RegionIdx> {
+        self.regions
+            .iter()
+            .position(|r| r.when.holds(|k| value(*k)))
+            .map(RegionIdx::Listed)
+            .or(self.otherwise.as_ref().map(|_| RegionIdx::Otherwise))
+    }
+
+    /// The truth table of a region.
+    pub fn table(&self, region: RegionIdx) -> Option<&TruthTable> {
+        match region {
+            RegionIdx::Listed(i) => self.regions.get(i).map(|r| &r.table),
+            RegionIdx::Otherwise => self.otherwise.as_ref(),
+        }
+    }
+
+    /// Whether the function depends on context (has more than one table, or conditions).
+    pub fn is_contextual(&self) -> bool {
+        self.regions.len() + usize::from(self.otherwise.is_some()) > 1
+            || self.regions.iter().any(|r| !r.when.conditions.is_empty())
+    }
+
+    /// The context variables, in order of first mention.
+    pub fn context_vars(&self) -> Vec<VarId> {
+        let mut vars = Vec::new();
+        for (k, _) in self.regions.iter().flat_map(|r| &r.when.conditions) {
+            if !vars.contains(k) {
+                vars.push(*k);
+            }
+        }
+        vars
+    }
+}
+
+/// A validated contextual qualitative causal model.
+///
+/// Build one with [`crate::load_str`] / [`crate::load_file`] from RON, or with [`Model::from_spec`] from code.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Model {
+    /// A short name.
+    pub name: String,
+    /// What it describes.
+    pub doc: String,
+    pub(crate) variables: Vec<Variable>,
+    pub(crate) relations: Vec<Relation>,
+    pub(crate) by_name: BTreeMap<String, VarId>,
+    pub(crate) relation_of: Vec<Option<RelId>>,
+}
+
+impl Model {
+    /// Every variable, indexed by [`VarId::index`].
+    pub fn variables(&self) -> &[Variable] {
+        &self.variables
+    }
+
+    /// Every relation.
+    pub fn relations(&self) -> &[Relation] {
+        &self.relations
+    }
+
+    /// A variable by id.
+    pub fn var(&self, id: VarId) -> &Variable {
+        &self.variables[id.0]
+    }
+
+    /// A variable's name.
+    pub fn name(&self, id: VarId) -> &str {
+        &self.variables[id.0].name
+    }
+
+    /// A variable's id by name.
+    pub fn id(&self, name: &str) -> Option<VarId> {
+        self.by_name.get(name).copied()
+    }
+
+    /// Every variable id, in declaration order.
+    pub fn ids(&self) -> impl Iterator<Item = VarId> + '_ {
+        (0..self.variables.len()).map(VarId)
+    }
+
+    /// The relation whose target is `id`.
+    pub fn relation_for(&self, id: VarId) -> Option<&Relation> {
+        self.relation_of[id.0].map(|r| &self.relations[r.0])
+    }
+
+    /// The id of the relation whose target is `id`.
+    pub fn relation_id_for(&self, id: VarId) -> Option<RelId> {
+        self.relation_of[id.0]
+    }
+
+    /// The action variables.
+    pub fn actions(&self) -> impl Iterator<Item = VarId> + '_ {
+        self.ids()
+            .filter(|id| self.var(*id).kind == VarKind::Action)
+    }
+
+    /// The variables with a value in the world (states and discrete variables): what a caller must supply.
+    pub fn observed(&self) -> impl Iterator<Item = VarId> + '_ {
+        self.ids().filter(|id| self.var(*id).is_observed())
+    }
+
+    /// The signs a sign-valued variable can take (all three for a continuous one).
+    pub fn signs_of(&self, id: VarId) -> SignSet {
+        match self.var(id).domain {
+            Domain::Signs(signs) => signs,
+            Domain::Continuous(_) => SignSet::ANY,
+        }
+    }
+}

@@ -1,0 +1,74 @@
+//! Loading models: the repository's own models load; every broken fixture gives positioned errors,
+//! snapshot per fixture file.
+
+use std::path::Path;
+
+/// Loads a model file and renders the outcome: the variables and relations on success, every
+/// error (file:line:col: message) on failure.
+fn check(path: &Path) -> String {
+    let display = path
+        .strip_prefix(env!("CARGO_MANIFEST_DIR"))
+        .unwrap_or(path);
+    let source = std::fs::read_to_string(path).expect("fixture is readable");
+    match qcm_model::load_str(&source, display) {
+        Ok(model) => format!(
+            "ok: {} variables, {} relations",
+            model.variables().len(),
+            model.relations().len()
+        ),
+        Err(errors) => errors.to_string(),
+    }
+}
+
+#[test]
+fn broken_models_report_positioned_errors() {
+    insta::glob!("fixtures/*.ron", |path| {
+        let report = check(path);
+        assert!(
+            !report.starts_with("ok"),
+            "a broken fixture loaded: {report}"
+        );
+        insta::assert_snapshot!(report);
+    });
+}
+
+#[test]
+fn repository_models_load() {
+    let models = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models");
+    let mut n_models = 0;
+    for entry in std::fs::read_dir(&models).expect("models folder") {
+        let path = entry.expect("entry").path();
+        if path.extension().is_some_and(|e| e == "ron") {
+            let report = check(&path);
+            assert!(report.starts_with("ok"), "{}: {report}", path.display());
+            n_models += 1;
+        }
+    }
+    assert!(n_models > 0);
+}
+
+#[test]
+fn pick_and_place_instantiates_the_pole_coordinate_graph_per_entity() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/pick_and_place.ron");
+    let model = qcm_model::load_file(&path).expect("model loads");
+    for entity in ["red", "obj", "green"] {
+        let d_dist = model
+            .id(&format!("d_dist_{entity}"))
+            .expect("distance change");
+        let relation = model.relation_for(d_dist).expect("relation");
+        assert_eq!(relation.regions.len(), 3);
+        assert_eq!(
+            relation.context_vars(),
+            vec![model.id(&format!("or_{entity}")).expect("bearing")]
+        );
+        let dist = model.id(&format!("dist_{entity}")).expect("distance");
+        assert_eq!(model.var(dist).bearing, model.id(&format!("or_{entity}")));
+    }
+    let dot = model.to_dot();
+    assert!(
+        dot.contains("\"or_red\" -> \"d_dist_red\" [style=dashed];"),
+        "{dot}"
+    );
+    assert!(dot.contains("\"drive\" -> \"d_dist_red\";"), "{dot}");
+    assert!(dot.contains("subgraph cluster_"), "{dot}");
+}
