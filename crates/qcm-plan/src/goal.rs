@@ -1,0 +1,186 @@
+//! Goals and subgoals: a variable and the condition it should meet.
+
+use std::fmt;
+
+use qcm_algebra::{Interval, Sign};
+use qcm_model::{Model, VarId, VarKind};
+
+/// What a goal asks of its variable.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Target {
+    /// Within `tolerance` of `value` (the paper's `ApproxGoal`).
+    Approx {
+        /// The value to reach.
+        value: f64,
+        /// How close counts as reached (inclusive).
+        tolerance: f64,
+    },
+    /// Inside a range (the paper's `RangedGoal`).
+    Range(Interval),
+    /// A sign: for a change variable, the direction it should change in; for a state or discrete
+    /// variable, the sign its value should have (the paper's `DesiredSignGoal`).
+    Sign(Sign),
+}
+
+/// A variable and its target: one goal state, or one link of a subgoal chain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Subgoal {
+    /// The variable.
+    pub var: VarId,
+    /// What it should reach.
+    pub target: Target,
+}
+
+/// A list of goal states, all of which should hold.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Goal(pub Vec<Subgoal>);
+
+/// A goal that does not fit the model.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+#[non_exhaustive]
+pub enum GoalError {
+    /// A variable the model does not have.
+    #[error("goal names unknown variable `{name}`")]
+    UnknownVariable {
+        /// The name as given.
+        name: String,
+    },
+    /// A target that the variable cannot have (a range on an action, a value on a change).
+    #[error("goal on `{name}` must be {expected}")]
+    WrongTarget {
+        /// The variable.
+        name: String,
+        /// What the variable accepts.
+        expected: &'static str,
+    },
+    /// A tolerance that is negative or not a number.
+    #[error("goal on `{name}` has tolerance {tolerance}; it must be a number >= 0")]
+    BadTolerance {
+        /// The variable.
+        name: String,
+        /// The tolerance given.
+        tolerance: String,
+    },
+}
+
+impl Subgoal {
+    /// A goal state on the variable named `name`, checked against the model.
+    ///
+    /// Actions and changes only take sign targets; states and discrete variables take any.
+    pub fn new(model: &Model, name: &str, target: Target) -> Result<Subgoal, GoalError> {
+        let var = model.id(name).ok_or_else(|| GoalError::UnknownVariable {
+            name: name.to_owned(),
+        })?;
+        let observed = model.var(var).is_observed();
+        if !observed && !matches!(target, Target::Sign(_)) {
+            return Err(GoalError::WrongTarget {
+                name: name.to_owned(),
+                expected: "a desired sign",
+            });
+        }
+        if let Target::Approx { tolerance, .. } = target {
+            if !(tolerance >= 0.0) {
+                return Err(GoalError::BadTolerance {
+                    name: name.to_owned(),
+                    tolerance: tolerance.to_string(),
+                });
+            }
+        }
+        Ok(Subgoal { var, target })
+    }
+
+    /// The subgoal in the paper's notation: `ApproxGoal(dist_red -> 0.24, 0.02)`,
+    /// `RangedGoal(or_red -> [-10, 10])`, `DesiredSignGoal(d_dist_red -> -)`.
+    pub fn render(&self, model: &Model) -> String {
+        let name = model.name(self.var);
+        match self.target {
+            Target::Approx { value, tolerance } => {
+                format!("ApproxGoal({name} -> {value}, {tolerance})")
+            }
+            Target::Range(range) => format!("RangedGoal({name} -> {range})"),
+            Target::Sign(sign) => format!("DesiredSignGoal({name} -> {sign})"),
+        }
+    }
+
+    /// Whether the variable is an action or a change, rather than an observed value.
+    pub(crate) fn is_on_value(&self, model: &Model) -> bool {
+        !matches!(
+            model.var(self.var).kind,
+            VarKind::Action | VarKind::Change { .. }
+        )
+    }
+}
+
+/// How far `current` is from `target` on a variable, as a signed step (`target - current`, taken
+/// the short way round for an angle), or `None` when the target is met.
+pub(crate) fn remaining(target: Target, current: f64, angle: bool) -> Option<f64> {
+    let diff = |to: f64| {
+        if angle {
+            wrap_deg(to - current)
+        } else {
+            to - current
+        }
+    };
+    match target {
+        Target::Approx { value, tolerance } => Some(diff(value)).filter(|d| d.abs() > tolerance),
+        Target::Range(range) if range.contains(current) => None,
+        Target::Range(range) if !angle => Some(range.nearest(current) - current),
+        Target::Range(range) => {
+            let (to_min, to_max) = (diff(range.min()), diff(range.max()));
+            Some(if to_min.abs() <= to_max.abs() {
+                to_min
+            } else {
+                to_max
+            })
+        }
+        Target::Sign(sign) => {
+            let now = Sign::of(current);
+            (now != sign).then(|| f64::from(sign.value() - now.value()))
+        }
+    }
+}
+
+/// An angle in degrees wrapped into (-180, 180].
+pub fn wrap_deg(x: f64) -> f64 {
+    let r = x.rem_euclid(360.0);
+    if r > 180.0 { r - 360.0 } else { r }
+}
+
+impl fmt::Display for Target {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        match self {
+            Target::Approx { value, tolerance } => write!(f, "{value} +- {tolerance}"),
+            Target::Range(range) => write!(f, "{range}"),
+            Target::Sign(sign) => write!(f, "{sign}"),
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn ranges_on_angles_are_approached_the_short_way() {
+        let front = Target::Range(Interval::new(-90.0, 90.0).unwrap());
+        assert_eq!(remaining(front, 170.0, true), Some(-80.0));
+        assert_eq!(remaining(front, -100.0, true), Some(10.0));
+        assert_eq!(remaining(front, 45.0, true), None);
+        let behind = Target::Range(Interval::new(90.0, 180.0).unwrap());
+        assert_eq!(remaining(behind, -170.0, true), Some(-10.0));
+    }
+
+    #[test]
+    fn approx_and_sign_targets() {
+        let zero = Target::Approx {
+            value: 0.0,
+            tolerance: 2.0,
+        };
+        assert_eq!(remaining(zero, 1.5, true), None);
+        assert_eq!(remaining(zero, 359.0, true), None);
+        assert_eq!(remaining(zero, 350.0, true), Some(10.0));
+        assert_eq!(remaining(zero, 181.0, true), Some(179.0));
+        assert_eq!(remaining(Target::Sign(Sign::Zero), 1.0, false), Some(-1.0));
+        assert_eq!(remaining(Target::Sign(Sign::Plus), 1.0, false), None);
+    }
+}

@@ -1,0 +1,21 @@
+//! Reverse-graph planning over contextual qualitative causal models: the paper's Algorithms 1
+//! and 2, as section 5.1 of the paper describes them.
+//!
+//! From each goal state not yet attained, the planner walks the causal graph backwards: a target
+//! on a value becomes a desired sign of its change; a desired sign goes through the inverse of the
+//! active truth table to the signs its parents need, or, when the active operating region cannot
+//! give it, to subgoals that move the state into a region that can; an action variable records the
+//! proposed sign. Every [`Proposal`] carries its chain from the original goal down to the action,
+//! with the relation used at every link: that chain is the explanation.
+//!
+//! The planner is generic: it knows variables only through the [`qcm_model::Model`] and names no
+//! robot, entity or world. It holds no state between calls; the plan is recomputed from the state
+//! each control step. Choosing among proposals is the controller's job, not this crate's.
+
+mod explain;
+mod goal;
+mod planner;
+
+pub use explain::{explain, phrase, render_chain, render_via, why_not};
+pub use goal::{Goal, GoalError, Subgoal, Target, wrap_deg};
+pub use planner::{Blocked, Link, Plan, PlanOptions, Planner, Proposal, Reason, State, Via};

@@ -1,0 +1,486 @@
+//! The reverse-graph traversal (the paper's Algorithms 1 and 2, as section 5.1 describes them).
+
+use qcm_algebra::{Condition, Sign, SignSet};
+use qcm_model::{Model, RegionIdx, RelId, VarId, VarKind};
+
+use crate::goal::{Goal, Subgoal, Target, remaining};
+
+/// Current values of the observed variables, indexed by [`VarId::index`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct State {
+    values: Vec<Option<f64>>,
+}
+
+impl State {
+    /// A state with a value for every observed variable that `value` knows by name.
+    pub fn from_fn(model: &Model, mut value: impl FnMut(&str) -> Option<f64>) -> State {
+        let mut values = vec![None; model.variables().len()];
+        for id in model.observed() {
+            values[id.index()] = value(model.name(id));
+        }
+        State { values }
+    }
+
+    /// The value of a variable, if known.
+    pub fn get(&self, id: VarId) -> Option<f64> {
+        self.values.get(id.index()).copied().flatten()
+    }
+
+    /// Sets the value of a variable.
+    pub fn set(&mut self, id: VarId, value: f64) {
+        if let Some(slot) = self.values.get_mut(id.index()) {
+            *slot = Some(value);
+        }
+    }
+}
+
+/// How a link of a chain was derived from the link before it.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Via {
+    /// The original goal state.
+    Goal,
+    /// One step up from a value to its change: to reach the target the value must move this way.
+    Change,
+    /// The inverse of the active truth table of a relation (the paper's Qinverse).
+    Inverse {
+        /// The relation.
+        relation: RelId,
+        /// Its active region.
+        region: RegionIdx,
+    },
+    /// A condition of the operating region where the relation yields the needed sign (the
+    /// paper's getContext): the state must first move into that region.
+    Context {
+        /// The relation.
+        relation: RelId,
+        /// The region to enter.
+        region: usize,
+    },
+    /// Face the target before approaching it (the paper's anti-orbit rule), from the distance's
+    /// declared bearing.
+    AntiOrbit,
+}
+
+/// One link of a subgoal chain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Link {
+    /// The subgoal.
+    pub subgoal: Subgoal,
+    /// How it follows from the previous link.
+    pub via: Via,
+}
+
+/// An action sign the planner proposes, with the chain from the original goal down to it: its explanation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Proposal {
+    /// The action variable.
+    pub action: VarId,
+    /// The sign proposed for it.
+    pub sign: Sign,
+    /// From the original goal state (first) to the action (last).
+    pub chain: Vec<Link>,
+}
+
+impl Proposal {
+    /// The deepest subgoal on an observed value: what the action is working on now (the entry
+    /// of the paper's list of subgoals).
+    pub fn active_subgoal(&self, model: &Model) -> Subgoal {
+        self.chain
+            .iter()
+            .rev()
+            .map(|l| l.subgoal)
+            .find(|s| s.is_on_value(model))
+            .unwrap_or(self.chain[0].subgoal)
+    }
+}
+
+/// Why a branch of the traversal found no action.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Reason {
+    /// Nothing in the model changes this variable.
+    NoRelation,
+    /// No operating region of the relation yields the needed sign deterministically.
+    NoRegionYields {
+        /// The relation.
+        relation: RelId,
+        /// The sign needed.
+        sign: Sign,
+    },
+    /// Only the `otherwise` part of the context space yields the sign, and it is not a region a
+    /// planner can aim at.
+    OnlyOtherwiseYields {
+        /// The relation.
+        relation: RelId,
+        /// The sign needed.
+        sign: Sign,
+    },
+    /// The state has no value for a variable the traversal needs.
+    NoValue {
+        /// The variable.
+        var: VarId,
+    },
+    /// The action cannot take the sign.
+    ActionCannot {
+        /// The sign needed.
+        sign: Sign,
+    },
+    /// The subgoal is already on the chain: following it again would loop.
+    Loop,
+}
+
+/// A branch of the traversal that ended without an action.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Blocked {
+    /// From the original goal state to the subgoal that could not be served.
+    pub chain: Vec<Link>,
+    /// Why.
+    pub reason: Reason,
+}
+
+/// What the planner returns for one state: the proposals of every goal state not yet attained.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Plan {
+    /// Proposed actions, in traversal order: goal states in order, region conditions in the order
+    /// the model lists them.
+    pub proposals: Vec<Proposal>,
+    /// Branches that found no action, loops among them.
+    pub blocked: Vec<Blocked>,
+    /// Whether every goal state holds.
+    pub attained: bool,
+}
+
+/// Options of the traversal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanOptions {
+    /// The paper's anti-orbit rule: before approaching a distance that declares a `bearing`, face
+    /// it to within this many units of the bearing (degrees for an orientation). `None`: off
+    /// (the default).
+    pub anti_orbit_tolerance: Option<f64>,
+    /// Longest chain followed before the branch is cut as a loop (default 64).
+    pub max_depth: usize,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        PlanOptions {
+            anti_orbit_tolerance: None,
+            max_depth: 64,
+        }
+    }
+}
+
+/// The reverse-graph planner over one model.
+///
+/// ```
+/// use qcm_plan::{Goal, Planner, State, Subgoal, Target};
+/// let model = qcm_model::load_str(r#"(
+///     name: "heater",
+///     actions: [(name: "power", values: "0+")],
+///     states: [(name: "temp")],
+///     relations: [(target: "d_temp", parents: ["power"], regions: [(when: [], table: {"0": "-", "+": "+"})])],
+/// )"#, "heater.ron").unwrap();
+/// let goal = Goal(vec![Subgoal::new(&model, "temp", Target::Approx { value: 21.0, tolerance: 0.5 }).unwrap()]);
+/// let state = State::from_fn(&model, |_| Some(18.0));
+/// let plan = Planner::new(&model).plan(&goal, &state);
+/// assert_eq!(plan.proposals[0].sign.to_string(), "+");
+/// assert_eq!(plan.proposals[0].chain.len(), 3); // temp -> d_temp -> power
+/// ```
+#[derive(Debug, Clone)]
+pub struct Planner<'m> {
+    model: &'m Model,
+    options: PlanOptions,
+}
+
+impl<'m> Planner<'m> {
+    /// A planner with default options.
+    pub fn new(model: &'m Model) -> Planner<'m> {
+        Planner {
+            model,
+            options: PlanOptions::default(),
+        }
+    }
+
+    /// A planner with the given options.
+    pub fn with_options(model: &'m Model, options: PlanOptions) -> Planner<'m> {
+        Planner { model, options }
+    }
+
+    /// The model planned over.
+    pub fn model(&self) -> &'m Model {
+        self.model
+    }
+
+    /// Algorithm 1: runs the reverse traversal from every goal state that does not hold yet.
+    pub fn plan(&self, goal: &Goal, state: &State) -> Plan {
+        let mut plan = Plan {
+            attained: true,
+            ..Plan::default()
+        };
+        for goal_state in &goal.0 {
+            if self.holds(goal_state, state) {
+                continue;
+            }
+            plan.attained = false;
+            let mut chain = vec![Link {
+                subgoal: *goal_state,
+                via: Via::Goal,
+            }];
+            self.reverse(&mut chain, state, &mut plan);
+        }
+        plan
+    }
+
+    /// Whether a goal state holds in `state` (a change or action goal never "holds": it is a wish).
+    pub fn holds(&self, subgoal: &Subgoal, state: &State) -> bool {
+        let var = self.model.var(subgoal.var);
+        var.is_observed()
+            && state
+                .get(subgoal.var)
+                .is_some_and(|x| remaining(subgoal.target, x, var.angle).is_none())
+    }
+
+    /// Algorithm 2 (inverseGraph) from the last link of `chain`.
+    fn reverse(&self, chain: &mut Vec<Link>, state: &State, plan: &mut Plan) {
+        let Some(&Link { subgoal, .. }) = chain.last() else {
+            return;
+        };
+        let earlier = &chain[..chain.len() - 1];
+        if chain.len() > self.options.max_depth || earlier.iter().any(|l| l.subgoal == subgoal) {
+            plan.blocked.push(Blocked {
+                chain: chain.clone(),
+                reason: Reason::Loop,
+            });
+            return;
+        }
+        let var = self.model.var(subgoal.var);
+        match (var.kind, subgoal.target) {
+            (VarKind::Action, Target::Sign(sign)) => {
+                if self.model.signs_of(subgoal.var).contains(sign) {
+                    plan.proposals.push(Proposal {
+                        action: subgoal.var,
+                        sign,
+                        chain: chain.clone(),
+                    });
+                } else {
+                    plan.blocked.push(Blocked {
+                        chain: chain.clone(),
+                        reason: Reason::ActionCannot { sign },
+                    });
+                }
+            }
+            (VarKind::Change { .. }, Target::Sign(sign)) => {
+                self.through_relation(chain, sign, state, plan)
+            }
+            (VarKind::State | VarKind::Discrete, target) => {
+                let Some(current) = state.get(subgoal.var) else {
+                    plan.blocked.push(Blocked {
+                        chain: chain.clone(),
+                        reason: Reason::NoValue { var: subgoal.var },
+                    });
+                    return;
+                };
+                let Some(step) = remaining(target, current, var.angle) else {
+                    return;
+                };
+                // A value set by an instantaneous relation is reached through its parents' values.
+                if let (Some(_), Target::Sign(sign)) =
+                    (self.model.relation_for(subgoal.var), target)
+                {
+                    self.through_relation(chain, sign, state, plan);
+                    return;
+                }
+                let desired = Sign::of(step);
+                let Some(change) = var.change else {
+                    plan.blocked.push(Blocked {
+                        chain: chain.clone(),
+                        reason: Reason::NoRelation,
+                    });
+                    return;
+                };
+                if self.face_first(chain, subgoal.var, change, desired, state, plan) {
+                    return;
+                }
+                self.follow(
+                    chain,
+                    Subgoal {
+                        var: change,
+                        target: Target::Sign(desired),
+                    },
+                    Via::Change,
+                    state,
+                    plan,
+                );
+            }
+            // Ranges or values asked of an action or a change are rejected when goals are built;
+            // one that arrives anyway is a branch with nothing to do.
+            _ => plan.blocked.push(Blocked {
+                chain: chain.clone(),
+                reason: Reason::NoRelation,
+            }),
+        }
+    }
+
+    fn follow(
+        &self,
+        chain: &mut Vec<Link>,
+        subgoal: Subgoal,
+        via: Via,
+        state: &State,
+        plan: &mut Plan,
+    ) {
+        chain.push(Link { subgoal, via });
+        self.reverse(chain, state, plan);
+        chain.pop();
+    }
+
+    /// The anti-orbit rule: when `var` is about to be decreased by the active region of its change
+    /// (the robot would drive at it) and declares a bearing that no link of the chain is about yet,
+    /// the bearing must first be within tolerance of 0. Returns whether it took over the branch.
+    fn face_first(
+        &self,
+        chain: &mut Vec<Link>,
+        var: VarId,
+        change: VarId,
+        desired: Sign,
+        state: &State,
+        plan: &mut Plan,
+    ) -> bool {
+        let (Some(tolerance), Some(bearing)) = (
+            self.options.anti_orbit_tolerance,
+            self.model.var(var).bearing,
+        ) else {
+            return false;
+        };
+        if desired != Sign::Minus || chain.iter().any(|l| l.subgoal.var == bearing) {
+            return false;
+        }
+        let approaching = self.model.relation_for(change).is_some_and(|r| {
+            r.active(|k| state.get(k))
+                .and_then(|region| r.table(region))
+                .is_some_and(|t| t.can_yield(desired))
+        });
+        let face = Subgoal {
+            var: bearing,
+            target: Target::Approx {
+                value: 0.0,
+                tolerance,
+            },
+        };
+        if !approaching || self.holds(&face, state) {
+            return false;
+        }
+        self.follow(chain, face, Via::AntiOrbit, state, plan);
+        true
+    }
+
+    /// A desired sign on the target of a relation: Qinverse in the active region when it can give
+    /// the sign, otherwise subgoals that move the state into a region that can (getContext).
+    fn through_relation(&self, chain: &mut Vec<Link>, sign: Sign, state: &State, plan: &mut Plan) {
+        let Some(last) = chain.last().map(|l| l.subgoal.var) else {
+            return;
+        };
+        let (Some(rel_id), Some(relation)) = (
+            self.model.relation_id_for(last),
+            self.model.relation_for(last),
+        ) else {
+            plan.blocked.push(Blocked {
+                chain: chain.clone(),
+                reason: Reason::NoRelation,
+            });
+            return;
+        };
+        let value = |k: VarId| state.get(k);
+        let Some(region) = relation.active(value) else {
+            let var = relation
+                .context_vars()
+                .into_iter()
+                .find(|k| state.get(*k).is_none())
+                .unwrap_or(last);
+            plan.blocked.push(Blocked {
+                chain: chain.clone(),
+                reason: Reason::NoValue { var },
+            });
+            return;
+        };
+        let rows = relation
+            .table(region)
+            .map(|t| t.inverse(sign))
+            .unwrap_or_default();
+        if !rows.is_empty() {
+            for row in rows {
+                for (parent, parent_sign) in relation.parents.iter().zip(row) {
+                    let subgoal = Subgoal {
+                        var: *parent,
+                        target: Target::Sign(parent_sign),
+                    };
+                    self.follow(
+                        chain,
+                        subgoal,
+                        Via::Inverse {
+                            relation: rel_id,
+                            region,
+                        },
+                        state,
+                        plan,
+                    );
+                }
+            }
+            return;
+        }
+        // getContext: the region that yields the sign with the fewest conditions still to meet.
+        let best = relation
+            .regions
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.table.can_yield(sign))
+            .min_by_key(|(_, r)| r.when.unmet(|k| value(*k)).len());
+        let Some((region_idx, region)) = best else {
+            let only_otherwise = relation
+                .otherwise
+                .as_ref()
+                .is_some_and(|t| t.can_yield(sign));
+            let reason = if only_otherwise {
+                Reason::OnlyOtherwiseYields {
+                    relation: rel_id,
+                    sign,
+                }
+            } else {
+                Reason::NoRegionYields {
+                    relation: rel_id,
+                    sign,
+                }
+            };
+            plan.blocked.push(Blocked {
+                chain: chain.clone(),
+                reason,
+            });
+            return;
+        };
+        for (ctx, condition) in region.when.unmet(|k| value(*k)) {
+            let target = match condition {
+                Condition::InRange(range) => Target::Range(*range),
+                Condition::SignIn(signs) => Target::Sign(nearest_sign(*signs, state.get(*ctx))),
+            };
+            let subgoal = Subgoal { var: *ctx, target };
+            self.follow(
+                chain,
+                subgoal,
+                Via::Context {
+                    relation: rel_id,
+                    region: region_idx,
+                },
+                state,
+                plan,
+            );
+        }
+    }
+}
+
+/// The sign of a set closest to the current value's sign (a set of one gives its sign).
+fn nearest_sign(signs: SignSet, current: Option<f64>) -> Sign {
+    let now = current.map_or(0, |x| Sign::of(x).value());
+    signs
+        .iter()
+        .min_by_key(|s| (s.value() - now).abs())
+        .unwrap_or(Sign::Zero)
+}

@@ -1,0 +1,97 @@
+//! Data-driven planner cases: each file in `tests/cases/` names a model, a state and a goal; the
+//! rendered plan (proposals with their chains and explanations, blocked branches with their
+//! reasons) is snapshot per case file.
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use qcm_algebra::{Interval, Sign};
+use qcm_plan::{
+    Goal, PlanOptions, Planner, State, Subgoal, Target, explain, render_chain, render_via, why_not,
+};
+use serde::Deserialize;
+
+#[derive(Deserialize)]
+#[serde(deny_unknown_fields)]
+struct Case {
+    /// Model path, relative to the case file.
+    model: String,
+    goal: Vec<GoalSpec>,
+    state: BTreeMap<String, f64>,
+    #[serde(default)]
+    anti_orbit: Option<f64>,
+}
+
+#[derive(Deserialize)]
+enum GoalSpec {
+    Approx(String, f64, f64),
+    Range(String, f64, f64),
+    Sign(String, String),
+}
+
+fn check(path: &Path) -> String {
+    let text = std::fs::read_to_string(path).expect("case readable");
+    let case: Case = ron::from_str(&text).expect("case parses");
+    let model_path = path.parent().expect("folder").join(&case.model);
+    let model = qcm_model::load_file(&model_path).unwrap_or_else(|e| panic!("{e}"));
+    let goal = Goal(
+        case.goal
+            .iter()
+            .map(|g| {
+                let (name, target) = match g {
+                    GoalSpec::Approx(n, value, tolerance) => (
+                        n,
+                        Target::Approx {
+                            value: *value,
+                            tolerance: *tolerance,
+                        },
+                    ),
+                    GoalSpec::Range(n, min, max) => {
+                        (n, Target::Range(Interval::new(*min, *max).expect("range")))
+                    }
+                    GoalSpec::Sign(n, s) => (n, Target::Sign(s.parse::<Sign>().expect("sign"))),
+                };
+                Subgoal::new(&model, name, target).expect("goal fits the model")
+            })
+            .collect(),
+    );
+    let state = State::from_fn(&model, |name| case.state.get(name).copied());
+    let options = PlanOptions {
+        anti_orbit_tolerance: case.anti_orbit,
+        ..PlanOptions::default()
+    };
+    let plan = Planner::with_options(&model, options).plan(&goal, &state);
+    let mut out = format!("attained: {}\n", plan.attained);
+    for (idx, p) in plan.proposals.iter().enumerate() {
+        out += &format!(
+            "proposal {}: {} = {}\n",
+            idx + 1,
+            model.name(p.action),
+            p.sign
+        );
+        out += &format!(
+            "  active: {}\n  says: {}\n",
+            p.active_subgoal(&model).render(&model),
+            explain(&model, p)
+        );
+        for link in &p.chain {
+            out += &format!(
+                "  {:<45} ({})\n",
+                link.subgoal.render(&model),
+                render_via(&model, link)
+            );
+        }
+    }
+    for b in &plan.blocked {
+        out += &format!("blocked: {}\n", why_not(&model, b));
+    }
+    let _ = render_chain;
+    out
+}
+
+#[test]
+fn planner_cases() {
+    insta::glob!("cases/*.ron", |path| {
+        insta::assert_snapshot!(check(path));
+    });
+}
