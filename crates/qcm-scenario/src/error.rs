@@ -1,0 +1,90 @@
+//! Errors of loading a scenario: everything a user can get wrong in the files.
+
+use std::path::PathBuf;
+
+/// Bad input: the scenario cannot be run. Each variant names the file and, where it has one, the position.
+#[derive(Debug, thiserror::Error)]
+#[non_exhaustive]
+pub enum ScenarioError {
+    /// A file could not be read.
+    #[error("{}: cannot read: {message}", file.display())]
+    Io {
+        /// The file.
+        file: PathBuf,
+        /// The operating system's message.
+        message: String,
+    },
+    /// The scenario file is not valid RON for a scenario.
+    #[error("{}:{line}:{column}: {message}", file.display())]
+    Syntax {
+        /// The file.
+        file: PathBuf,
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1.
+        column: usize,
+        /// RON's message.
+        message: String,
+    },
+    /// The model the scenario names has problems.
+    #[error("{0}")]
+    Model(#[from] qcm_model::ModelErrors),
+    /// A goal state that does not fit the model.
+    #[error("{}:{line}:{column}: {source}", file.display())]
+    Goal {
+        /// The scenario file.
+        file: PathBuf,
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1.
+        column: usize,
+        /// What is wrong.
+        source: qcm_plan::GoalError,
+    },
+    /// A variable of the model that the simulator does not observe.
+    #[error("{}:{line}:{column}: model variable `{name}` is not observed by the simulator (it observes {observed})", file.display())]
+    Unobserved {
+        /// The model file.
+        file: PathBuf,
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1.
+        column: usize,
+        /// The variable.
+        name: String,
+        /// What the simulator observes, comma separated.
+        observed: String,
+    },
+    /// A control option that names no action of the model.
+    #[error("{}:{line}:{column}: control action `{name}` is not an action of the model", file.display())]
+    UnknownAction {
+        /// The scenario file.
+        file: PathBuf,
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1.
+        column: usize,
+        /// The name.
+        name: String,
+    },
+    /// A scenario value out of its range (a step budget of zero, a negative tolerance).
+    #[error("{}:{line}:{column}: {message}", file.display())]
+    Invalid {
+        /// The scenario file.
+        file: PathBuf,
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1.
+        column: usize,
+        /// What is wrong.
+        message: String,
+    },
+    /// The world's sizes or layout are impossible.
+    #[error("{}: world: {source}", file.display())]
+    World {
+        /// The scenario file.
+        file: PathBuf,
+        /// What is wrong.
+        source: qcm_sim::SimError,
+    },
+}

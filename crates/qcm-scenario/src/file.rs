@@ -1,0 +1,154 @@
+//! The scenario file: which model, which world layout, which goal, which control options.
+
+use std::path::{Path, PathBuf};
+
+use qcm_drive::Persistence;
+use qcm_sim::{Layout, WorldParams};
+use serde::{Deserialize, Serialize};
+
+use crate::error::ScenarioError;
+
+/// A scenario as written in its RON file.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenarioSpec {
+    /// A short name for reports.
+    pub name: String,
+    /// What the scenario shows.
+    #[serde(default)]
+    pub doc: String,
+    /// The world model, relative to the scenario file.
+    pub model: String,
+    /// The goal: goal states that should all hold.
+    pub goal: Vec<GoalSpec>,
+    /// Where things start.
+    pub layout: Layout,
+    /// Sizes and speeds of the world; every field has a documented default.
+    #[serde(default)]
+    pub world: WorldParams,
+    /// Control options.
+    #[serde(default)]
+    pub control: ControlSpec,
+    /// Steps after which the run stops and fails (at 60 Hz, 3600 is one simulated minute).
+    pub max_steps: u64,
+}
+
+/// One goal state, in the paper's names.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+pub enum GoalSpec {
+    /// Within `tolerance` of `target`: `ApproxGoal(var: "dist_obj_green", target: 0.0, tolerance: 0.02)`.
+    ApproxGoal {
+        /// The variable.
+        var: String,
+        /// The value to reach.
+        target: f64,
+        /// How close counts as reached.
+        tolerance: f64,
+    },
+    /// Inside `[min, max]`: `RangedGoal(var: "or_obj", min: -90.0, max: 90.0)`.
+    RangedGoal {
+        /// The variable.
+        var: String,
+        /// Lower bound.
+        min: f64,
+        /// Upper bound.
+        max: f64,
+    },
+    /// A sign: `DesiredSignGoal(var: "wall_there", sign: "0")`.
+    DesiredSignGoal {
+        /// The variable.
+        var: String,
+        /// `+`, `0` or `-`.
+        sign: String,
+    },
+}
+
+impl GoalSpec {
+    /// The variable the goal is on.
+    pub fn var(&self) -> &str {
+        match self {
+            GoalSpec::ApproxGoal { var, .. }
+            | GoalSpec::RangedGoal { var, .. }
+            | GoalSpec::DesiredSignGoal { var, .. } => var,
+        }
+    }
+}
+
+/// How the controller chooses and what the planner adds.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields, default)]
+pub struct ControlSpec {
+    /// The action variable the drive skill executes (default `drive`).
+    pub action: String,
+    /// When the previous action is kept (default `SameSubgoal`).
+    pub persistence: Persistence,
+    /// The paper's anti-orbit rule: face a target to within this many degrees before
+    /// approaching it. `None` turns it off (default `Some(2.0)`).
+    pub anti_orbit_deg: Option<f64>,
+}
+
+impl Default for ControlSpec {
+    fn default() -> Self {
+        ControlSpec {
+            action: "drive".to_owned(),
+            persistence: Persistence::default(),
+            anti_orbit_deg: Some(2.0),
+        }
+    }
+}
+
+/// A scenario file read and parsed, with its text kept for positioning later errors.
+#[derive(Debug, Clone)]
+pub struct ScenarioFile {
+    /// The file as named by the caller.
+    pub path: PathBuf,
+    /// Its text.
+    pub source: String,
+    /// Its content.
+    pub spec: ScenarioSpec,
+}
+
+impl ScenarioFile {
+    /// Reads and parses a scenario file.
+    pub fn read(path: impl AsRef<Path>) -> Result<ScenarioFile, ScenarioError> {
+        let path = path.as_ref().to_path_buf();
+        let source = std::fs::read_to_string(&path).map_err(|e| ScenarioError::Io {
+            file: path.clone(),
+            message: e.to_string(),
+        })?;
+        ScenarioFile::parse(path, source)
+    }
+
+    /// Parses scenario text; `path` names it in errors and anchors the relative model path.
+    pub fn parse(path: PathBuf, source: String) -> Result<ScenarioFile, ScenarioError> {
+        let options = ron::Options::default()
+            .with_default_extension(ron::extensions::Extensions::IMPLICIT_SOME);
+        let spec =
+            options
+                .from_str::<ScenarioSpec>(&source)
+                .map_err(|e| ScenarioError::Syntax {
+                    file: path.clone(),
+                    line: e.span.start.line,
+                    column: e.span.start.col,
+                    message: e.code.to_string(),
+                })?;
+        Ok(ScenarioFile { path, source, spec })
+    }
+
+    /// The model file's path, resolved against the scenario's folder.
+    pub fn model_path(&self) -> PathBuf {
+        self.path
+            .parent()
+            .unwrap_or(Path::new("."))
+            .join(&self.spec.model)
+    }
+
+    /// Line and column (1-based) of the first `"text"` in the file, for errors about a name.
+    pub fn position_of(&self, text: &str) -> (usize, usize) {
+        let offset = self.source.find(&format!("\"{text}\"")).unwrap_or(0);
+        let before = &self.source[..offset];
+        let line = before.matches('\n').count() + 1;
+        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+        (line, column)
+    }
+}

@@ -1,0 +1,25 @@
+//! The composing layer: loads a RON scenario and the world model it names, builds the
+//! simulator, the planner and the drive controller, runs the closed loop, and renders what
+//! happened (summary, subgoal chain, RON report, SVG drawing, DOT graph).
+//!
+//! This is the only library crate that sees every other one; `xtask` is a thin command line over it.
+//! The mapping from the simulator to the model is by name: every observed variable of the model
+//! must be an observation of the simulator, and the scenario names the action the drive skill executes.
+//!
+//! ```no_run
+//! let scenario = qcm_scenario::Scenario::load("scenarios/pick_and_place.ron").unwrap();
+//! let run = qcm_scenario::run(&scenario).unwrap();
+//! print!("{}", qcm_scenario::summary(&run.report));
+//! ```
+
+mod error;
+mod file;
+mod render;
+mod run;
+mod svg;
+
+pub use error::ScenarioError;
+pub use file::{ControlSpec, GoalSpec, ScenarioFile, ScenarioSpec};
+pub use render::{chain_text, report_ron, summary};
+pub use run::{ChainEntry, Report, Run, Scenario, TracePoint, run};
+pub use svg::svg;

@@ -1,0 +1,291 @@
+//! The closed loop: observe, plan, choose, drive, step; and the record of what happened.
+
+use std::path::{Path, PathBuf};
+
+use qcm_algebra::{Interval, Sign};
+use qcm_drive::{Controller, drive_skill};
+use qcm_model::{Model, VarId};
+use qcm_plan::{Goal, PlanOptions, Planner, State, Subgoal, Target, explain, why_not};
+use qcm_sim::math::Vec2;
+use qcm_sim::{Observation, WheelCommand, World};
+use serde::Serialize;
+
+use crate::error::ScenarioError;
+use crate::file::{GoalSpec, ScenarioFile};
+
+/// A scenario ready to run: its file, its validated model and goal.
+#[derive(Debug, Clone)]
+pub struct Scenario {
+    /// The file it came from.
+    pub file: ScenarioFile,
+    /// The model file's path.
+    pub model_path: PathBuf,
+    /// The world model.
+    pub model: Model,
+    /// The goal, checked against the model.
+    pub goal: Goal,
+    /// The action variable the drive skill executes.
+    pub action: VarId,
+}
+
+impl Scenario {
+    /// Reads a scenario file and the model it names, and checks that they fit together and
+    /// with the simulator.
+    pub fn load(path: impl AsRef<Path>) -> Result<Scenario, ScenarioError> {
+        let file = ScenarioFile::read(path)?;
+        let model_path = file.model_path();
+        let model = qcm_model::load_file(&model_path)?;
+        let spec = &file.spec;
+        let at = |text: &str| file.position_of(text);
+        if spec.max_steps == 0 {
+            let (line, column) = file.position_of("max_steps");
+            return Err(ScenarioError::Invalid {
+                file: file.path.clone(),
+                line,
+                column,
+                message: "max_steps must be at least 1".into(),
+            });
+        }
+        let mut goal = Vec::new();
+        for g in &spec.goal {
+            let target = match g {
+                GoalSpec::ApproxGoal {
+                    target, tolerance, ..
+                } => Target::Approx {
+                    value: *target,
+                    tolerance: *tolerance,
+                },
+                GoalSpec::RangedGoal { min, max, var } => {
+                    Target::Range(Interval::new(*min, *max).map_err(|e| {
+                        let (line, column) = at(var);
+                        ScenarioError::Invalid {
+                            file: file.path.clone(),
+                            line,
+                            column,
+                            message: format!("goal on `{var}`: {e}"),
+                        }
+                    })?)
+                }
+                GoalSpec::DesiredSignGoal { sign, var } => {
+                    Target::Sign(sign.parse::<Sign>().map_err(|e| {
+                        let (line, column) = at(var);
+                        ScenarioError::Invalid {
+                            file: file.path.clone(),
+                            line,
+                            column,
+                            message: format!("goal on `{var}`: {e}"),
+                        }
+                    })?)
+                }
+            };
+            let subgoal = Subgoal::new(&model, g.var(), target).map_err(|source| {
+                let (line, column) = at(g.var());
+                ScenarioError::Goal {
+                    file: file.path.clone(),
+                    line,
+                    column,
+                    source,
+                }
+            })?;
+            goal.push(subgoal);
+        }
+        let action = model
+            .id(&spec.control.action)
+            .filter(|id| model.actions().any(|a| a == *id))
+            .ok_or_else(|| {
+                let (line, column) = at(&spec.control.action);
+                ScenarioError::UnknownAction {
+                    file: file.path.clone(),
+                    line,
+                    column,
+                    name: spec.control.action.clone(),
+                }
+            })?;
+        if let Some(name) = model
+            .observed()
+            .map(|id| model.name(id))
+            .find(|n| !Observation::NAMES.contains(n))
+        {
+            let source = std::fs::read_to_string(&model_path).unwrap_or_default();
+            let offset = source.find(&format!("\"{name}\"")).unwrap_or(0);
+            let before = &source[..offset];
+            return Err(ScenarioError::Unobserved {
+                file: model_path.clone(),
+                line: before.matches('\n').count() + 1,
+                column: before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1,
+                name: name.to_owned(),
+                observed: Observation::NAMES.join(", "),
+            });
+        }
+        Ok(Scenario {
+            file,
+            model_path,
+            model,
+            goal: Goal(goal),
+            action,
+        })
+    }
+}
+
+/// One entry of the subgoal chain: a change of the active subgoal or of its action.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChainEntry {
+    /// The step at which it became active.
+    pub step: u64,
+    /// The active subgoal, in the paper's notation.
+    pub goal: String,
+    /// The action, as `drive = -`.
+    pub action: String,
+    /// The proposal's chain read as plain language.
+    pub says: String,
+}
+
+/// What a run reports; written as RON by `--report`, the same bytes for the same scenario.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct Report {
+    /// The scenario's name.
+    pub scenario: String,
+    /// The model's name.
+    pub model: String,
+    /// Whether every goal state held before the step budget was spent.
+    pub success: bool,
+    /// `goal attained`, `step budget spent`, or `no plan`.
+    pub outcome: String,
+    /// Control steps taken.
+    pub steps: u64,
+    /// Simulated time, in seconds.
+    pub sim_seconds: f64,
+    /// The subgoal chain: one entry per change of active subgoal or action (a range and then a
+    /// tighter target on the same variable with the same action count as one).
+    pub chain: Vec<ChainEntry>,
+    /// The plan read as plain language: the distinct explanations, in order of first appearance.
+    pub plan: Vec<String>,
+    /// When there is no plan: why, one line per blocked branch.
+    pub why_not: Vec<String>,
+}
+
+/// One sample of the run, for drawing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TracePoint {
+    /// Step number.
+    pub step: u64,
+    /// Gripper centre, m.
+    pub gripper: Vec2,
+    /// Index of the chain entry active at this step, if any.
+    pub entry: Option<usize>,
+}
+
+/// A finished run: its report, the trace, and the world at the start and the end.
+#[derive(Debug, Clone)]
+pub struct Run {
+    /// The report.
+    pub report: Report,
+    /// Gripper positions, one per step.
+    pub trace: Vec<TracePoint>,
+    /// The world before the first step.
+    pub start: World,
+    /// The world after the last step.
+    pub end: World,
+}
+
+/// Runs the closed loop until the goal holds, the plan runs out, or the step budget is spent.
+pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
+    let spec = &scenario.file.spec;
+    let model = &scenario.model;
+    let world = World::new(spec.world.clone(), spec.layout.clone()).map_err(|source| {
+        ScenarioError::World {
+            file: scenario.file.path.clone(),
+            source,
+        }
+    })?;
+    let start = world.clone();
+    let mut world = world;
+    let options = PlanOptions {
+        anti_orbit_tolerance: spec.control.anti_orbit_deg,
+        ..PlanOptions::default()
+    };
+    let planner = Planner::with_options(model, options);
+    let mut controller = Controller::new(scenario.action, spec.control.persistence);
+    let mut chain: Vec<ChainEntry> = Vec::new();
+    let mut trace = vec![TracePoint {
+        step: 0,
+        gripper: world.gripper_centre(),
+        entry: None,
+    }];
+    let mut outcome = "step budget spent";
+    let mut why = Vec::new();
+    let mut success = false;
+    let mut last_var: Option<VarId> = None;
+    loop {
+        let observation = world.observe();
+        let state = State::from_fn(model, |name| observation.get(name));
+        let plan = planner.plan(&scenario.goal, &state);
+        if plan.attained {
+            success = true;
+            outcome = "goal attained";
+            break;
+        }
+        if world.step_count() >= spec.max_steps {
+            break;
+        }
+        let choice = controller.choose(model, &plan);
+        if choice.is_none() && !plan.blocked.is_empty() {
+            outcome = "no plan";
+            why = plan.blocked.iter().map(|b| why_not(model, b)).collect();
+            break;
+        }
+        if let Some(choice) = &choice {
+            let active = choice.proposal.active_subgoal(model);
+            let goal = active.render(model);
+            let action = format!("{} = {}", model.name(scenario.action), choice.sign);
+            match chain.last_mut() {
+                // A range and then the tighter target inside it on the same variable, with the same
+                // action, is one stretch of behaviour: one entry, named after the subgoal that ends it.
+                Some(last) if last.action == action && last_var == Some(active.var) => {
+                    last.goal = goal
+                }
+                _ => {
+                    let says = explain(model, &choice.proposal);
+                    chain.push(ChainEntry {
+                        step: world.step_count(),
+                        goal,
+                        action,
+                        says,
+                    });
+                }
+            }
+            last_var = Some(active.var);
+        }
+        let wheels = drive_skill(choice.map(|c| c.sign));
+        world.step(WheelCommand::new(wheels.left, wheels.right));
+        let entry = chain.len().checked_sub(1);
+        trace.push(TracePoint {
+            step: world.step_count(),
+            gripper: world.gripper_centre(),
+            entry,
+        });
+    }
+    let mut plan: Vec<String> = Vec::new();
+    for entry in &chain {
+        if !plan.contains(&entry.says) {
+            plan.push(entry.says.clone());
+        }
+    }
+    let report = Report {
+        scenario: spec.name.clone(),
+        model: model.name.clone(),
+        success,
+        outcome: outcome.to_owned(),
+        steps: world.step_count(),
+        sim_seconds: world.time_s(),
+        chain,
+        plan,
+        why_not: why,
+    };
+    Ok(Run {
+        report,
+        trace,
+        start,
+        end: world,
+    })
+}
