@@ -80,11 +80,29 @@ pub enum ScenarioError {
         message: String,
     },
     /// The world's sizes or layout are impossible.
-    #[error("{}: world: {source}", file.display())]
+    #[error("{}:{line}:{column}: {source}", file.display())]
     World {
         /// The scenario file.
         file: PathBuf,
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1.
+        column: usize,
         /// What is wrong.
         source: qcm_sim::SimError,
+    },
+    /// The model file the scenario names cannot be read.
+    #[error("{}:{line}:{column}: cannot read the model file {}: {message}", file.display(), model.display())]
+    ModelFile {
+        /// The scenario file.
+        file: PathBuf,
+        /// Line, from 1.
+        line: usize,
+        /// Column, from 1.
+        column: usize,
+        /// The model path, resolved against the scenario's folder.
+        model: PathBuf,
+        /// The operating system's message.
+        message: String,
     },
 }

@@ -145,10 +145,36 @@ impl ScenarioFile {
 
     /// Line and column (1-based) of the first `"text"` in the file, for errors about a name.
     pub fn position_of(&self, text: &str) -> (usize, usize) {
-        let offset = self.source.find(&format!("\"{text}\"")).unwrap_or(0);
-        let before = &self.source[..offset];
-        let line = before.matches('\n').count() + 1;
-        let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-        (line, column)
+        line_col(
+            &self.source,
+            self.source.find(&format!("\"{text}\"")).unwrap_or(0),
+        )
     }
+
+    /// Line and column (1-based) of the first `field:` in the file, for errors about a value.
+    pub fn position_of_field(&self, field: &str) -> (usize, usize) {
+        let mut from = 0;
+        while let Some(pos) = self.source[from..].find(field) {
+            let at = from + pos;
+            let starts_word =
+                !self.source[..at].ends_with(|c: char| c.is_alphanumeric() || c == '_');
+            if starts_word
+                && self.source[at + field.len()..]
+                    .trim_start()
+                    .starts_with(':')
+            {
+                return line_col(&self.source, at);
+            }
+            from = at + field.len();
+        }
+        (1, 1)
+    }
+}
+
+/// Line and column (1-based) of a byte offset.
+pub(crate) fn line_col(source: &str, offset: usize) -> (usize, usize) {
+    let before = &source[..offset.min(source.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
 }

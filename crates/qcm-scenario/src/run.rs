@@ -7,11 +7,11 @@ use qcm_drive::{Controller, drive_skill};
 use qcm_model::{Model, VarId};
 use qcm_plan::{Goal, PlanOptions, Planner, State, Subgoal, Target, explain, why_not};
 use qcm_sim::math::Vec2;
-use qcm_sim::{Observation, WheelCommand, World};
+use qcm_sim::{Observation, SimError, WheelCommand, World};
 use serde::Serialize;
 
 use crate::error::ScenarioError;
-use crate::file::{GoalSpec, ScenarioFile};
+use crate::file::{GoalSpec, ScenarioFile, line_col};
 
 /// A scenario ready to run: its file, its validated model and goal.
 #[derive(Debug, Clone)]
@@ -34,7 +34,17 @@ impl Scenario {
     pub fn load(path: impl AsRef<Path>) -> Result<Scenario, ScenarioError> {
         let file = ScenarioFile::read(path)?;
         let model_path = file.model_path();
-        let model = qcm_model::load_file(&model_path)?;
+        let model_source = std::fs::read_to_string(&model_path).map_err(|e| {
+            let (line, column) = file.position_of(&file.spec.model);
+            ScenarioError::ModelFile {
+                file: file.path.clone(),
+                line,
+                column,
+                model: model_path.clone(),
+                message: e.to_string(),
+            }
+        })?;
+        let model = qcm_model::load_str(&model_source, &model_path)?;
         let spec = &file.spec;
         let at = |text: &str| file.position_of(text);
         if spec.max_steps == 0 {
@@ -106,13 +116,14 @@ impl Scenario {
             .map(|id| model.name(id))
             .find(|n| !Observation::NAMES.contains(n))
         {
-            let source = std::fs::read_to_string(&model_path).unwrap_or_default();
-            let offset = source.find(&format!("\"{name}\"")).unwrap_or(0);
-            let before = &source[..offset];
+            let (line, column) = line_col(
+                &model_source,
+                model_source.find(&format!("\"{name}\"")).unwrap_or(0),
+            );
             return Err(ScenarioError::Unobserved {
                 file: model_path.clone(),
-                line: before.matches('\n').count() + 1,
-                column: before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1,
+                line,
+                column,
                 name: name.to_owned(),
                 observed: Observation::NAMES.join(", "),
             });
@@ -193,8 +204,14 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
     let spec = &scenario.file.spec;
     let model = &scenario.model;
     let world = World::new(spec.world.clone(), spec.layout.clone()).map_err(|source| {
+        let field = sim_error_field(&source);
+        let (line, column) = scenario
+            .file
+            .position_of_field(field.split('.').next().unwrap_or(field));
         ScenarioError::World {
             file: scenario.file.path.clone(),
+            line,
+            column,
             source,
         }
     })?;
@@ -288,4 +305,17 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
         start,
         end: world,
     })
+}
+
+/// The scenario field a simulator error is about, to point at it.
+fn sim_error_field(error: &SimError) -> &'static str {
+    match error {
+        SimError::NotPositive { field, .. }
+        | SimError::NotFinite { field, .. }
+        | SimError::OutsideArena { field, .. } => field,
+        SimError::WallTooThick { .. } => "wall_thickness_m",
+        SimError::RobotOverlapsWall { .. } => "robot",
+        SimError::ObjectInsideWall { .. } => "object",
+        _ => "layout",
+    }
 }
