@@ -8,7 +8,7 @@ use clap::{Parser, Subcommand};
 
 /// Qualitative causal models: plan, control and explain.
 #[derive(Parser)]
-#[command(name = "cargo xtask", version, about)]
+#[command(name = "cargo xtask", bin_name = "cargo xtask", version, about)]
 struct Cli {
     #[command(subcommand)]
     command: Command,
@@ -89,13 +89,13 @@ fn run(
 /// An output file must not be one of the files the user wrote as input.
 fn refuse_inputs(out: &Path, inputs: &[PathBuf]) -> anyhow::Result<()> {
     let canonical = |p: &Path| std::fs::canonicalize(p).ok();
-    if let Some(out_c) = canonical(out) {
-        if inputs.iter().any(|i| canonical(i).as_ref() == Some(&out_c)) {
-            bail!(
-                "{} is an input of this run; refusing to overwrite it",
-                out.display()
-            );
-        }
+    if let Some(out_c) = canonical(out)
+        && inputs.iter().any(|i| canonical(i).as_ref() == Some(&out_c))
+    {
+        bail!(
+            "{} is an input of this run; refusing to overwrite it",
+            out.display()
+        );
     }
     Ok(())
 }

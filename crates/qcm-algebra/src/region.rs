@@ -330,6 +330,7 @@ fn representative(lo: f64, hi: f64) -> f64 {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

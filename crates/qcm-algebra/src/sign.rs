@@ -295,6 +295,7 @@ impl std::str::FromStr for SignSet {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

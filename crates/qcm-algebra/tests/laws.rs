@@ -1,4 +1,5 @@
 //! Property tests for the laws of the qualitative algebra.
+#![allow(clippy::unwrap_used)]
 
 use proptest::prelude::*;
 use qcm_algebra::{

@@ -121,6 +121,7 @@ impl Controller {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
     use qcm_plan::{Goal, Planner, State, Target};

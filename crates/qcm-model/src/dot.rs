@@ -66,15 +66,15 @@ impl Model {
             }
         }
         for v in &self.variables {
-            if let VarKind::Change { of } = v.kind {
-                if self.relation_of[self.by_name[&v.name].0].is_some() {
-                    let _ = writeln!(
-                        out,
-                        "  \"{}\" -> \"{}\" [style=bold];",
-                        escape(&v.name),
-                        escape(self.name(of))
-                    );
-                }
+            if let VarKind::Change { of } = v.kind
+                && self.relation_of[self.by_name[&v.name].0].is_some()
+            {
+                let _ = writeln!(
+                    out,
+                    "  \"{}\" -> \"{}\" [style=bold];",
+                    escape(&v.name),
+                    escape(self.name(of))
+                );
             }
         }
         out.push_str("}\n");

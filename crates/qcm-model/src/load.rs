@@ -1,6 +1,6 @@
 //! Reading model files: RON parsing, validation, and turning problem sites into lines and columns.
 
-use std::path::{Path, PathBuf};
+use std::path::Path;
 
 use crate::error::{Location, ModelError, ModelErrorKind, ModelErrors};
 use crate::model::Model;
@@ -83,7 +83,7 @@ pub fn load_file(path: impl AsRef<Path>) -> Result<Model, ModelErrors> {
 }
 
 /// Finds the text a problem refers to; falls back to the nearest enclosing item, then the file start.
-fn locate(source: &str, file: &PathBuf, site: &Site) -> Location {
+fn locate(source: &str, file: &Path, site: &Site) -> Location {
     let anchor = find_field(source, site.field, &site.literal, site.nth)
         .or_else(|| find_field(source, site.field, &site.literal, 0));
     let offset = anchor.map(|start| {
@@ -102,7 +102,7 @@ fn locate(source: &str, file: &PathBuf, site: &Site) -> Location {
     });
     let (line, column) = line_col(source, offset.unwrap_or(0));
     Location {
-        file: file.clone(),
+        file: file.to_path_buf(),
         line,
         column,
     }
@@ -116,13 +116,13 @@ fn find_field(source: &str, field: &str, literal: &str, nth: usize) -> Option<us
     while let Some(pos) = source[from..].find(&quoted) {
         let at = from + pos;
         let before = source[..at].trim_end();
-        if let Some(before) = before.strip_suffix(':') {
-            if before.trim_end().ends_with(field) {
-                if seen == nth {
-                    return Some(at);
-                }
-                seen += 1;
+        if let Some(before) = before.strip_suffix(':')
+            && before.trim_end().ends_with(field)
+        {
+            if seen == nth {
+                return Some(at);
             }
+            seen += 1;
         }
         from = at + quoted.len();
     }

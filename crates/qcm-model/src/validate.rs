@@ -128,10 +128,10 @@ pub(crate) fn validate(spec: &ModelSpec) -> Result<Model, Vec<Problem>> {
         by_name,
         mut problems,
     } = b;
-    if problems.is_empty() {
-        if let Some((path, site)) = find_cycle(&variables, &rels, &rel_sites) {
-            problems.push((ModelErrorKind::Cycle { path }, site));
-        }
+    if problems.is_empty()
+        && let Some((path, site)) = find_cycle(&variables, &rels, &rel_sites)
+    {
+        problems.push((ModelErrorKind::Cycle { path }, site));
     }
     if !problems.is_empty() {
         return Err(problems);
@@ -482,13 +482,13 @@ impl Builder {
         let name = spec.target.clone();
         let n_before = self.problems.len();
         let target = self.lookup(&name, "a relation target".to_owned(), r.site.clone());
-        if let Some(t) = target {
-            if self.variables[t.0].kind == VarKind::Action {
-                self.problems.push((
-                    ModelErrorKind::TargetIsAction { name: name.clone() },
-                    r.site.clone(),
-                ));
-            }
+        if let Some(t) = target
+            && self.variables[t.0].kind == VarKind::Action
+        {
+            self.problems.push((
+                ModelErrorKind::TargetIsAction { name: name.clone() },
+                r.site.clone(),
+            ));
         }
         let parents: Vec<Option<VarId>> = spec
             .parents
@@ -765,10 +765,10 @@ fn find_cycle(
                 cycle.push(w);
                 return Some((cycle, rel));
             }
-            if state[w] == 0 {
-                if let Some(found) = dfs(w, edges, state, stack) {
-                    return Some(found);
-                }
+            if state[w] == 0
+                && let Some(found) = dfs(w, edges, state, stack)
+            {
+                return Some(found);
             }
         }
         stack.pop();
@@ -776,15 +776,15 @@ fn find_cycle(
         None
     }
     for v in 0..n {
-        if state[v] == 0 {
-            if let Some((cycle, rel)) = dfs(v, &edges, &mut state, &mut stack) {
-                let path = cycle
-                    .iter()
-                    .map(|&i| variables[i].name.as_str())
-                    .collect::<Vec<_>>()
-                    .join(" -> ");
-                return Some((path, sites[rel].clone()));
-            }
+        if state[v] == 0
+            && let Some((cycle, rel)) = dfs(v, &edges, &mut state, &mut stack)
+        {
+            let path = cycle
+                .iter()
+                .map(|&i| variables[i].name.as_str())
+                .collect::<Vec<_>>()
+                .join(" -> ");
+            return Some((path, sites[rel].clone()));
         }
     }
     None

@@ -78,13 +78,13 @@ impl Subgoal {
                 expected: "a desired sign",
             });
         }
-        if let Target::Approx { tolerance, .. } = target {
-            if !(tolerance >= 0.0) {
-                return Err(GoalError::BadTolerance {
-                    name: name.to_owned(),
-                    tolerance: tolerance.to_string(),
-                });
-            }
+        if let Target::Approx { tolerance, .. } = target
+            && (tolerance.is_nan() || tolerance < 0.0)
+        {
+            return Err(GoalError::BadTolerance {
+                name: name.to_owned(),
+                tolerance: tolerance.to_string(),
+            });
         }
         Ok(Subgoal { var, target })
     }
@@ -157,6 +157,7 @@ impl fmt::Display for Target {
 }
 
 #[cfg(test)]
+#[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
 

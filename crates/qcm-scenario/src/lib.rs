@@ -12,12 +12,14 @@
 //! print!("{}", qcm_scenario::summary(&run.report));
 //! ```
 
+mod bound;
 mod error;
 mod file;
 mod render;
 mod run;
 mod svg;
 
+pub use bound::{Reference, pick_and_place_reference};
 pub use error::ScenarioError;
 pub use file::{ControlSpec, GoalSpec, ScenarioFile, ScenarioSpec};
 pub use render::{chain_text, report_ron, summary};

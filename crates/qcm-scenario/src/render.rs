@@ -26,6 +26,13 @@ pub fn summary(report: &Report) -> String {
         "scenario {} (model {}): {verdict}, {} after {} steps ({:.2} s simulated)",
         report.scenario, report.model, report.outcome, report.steps, report.sim_seconds
     );
+    if let Some(reference) = report.reference_steps {
+        let ratio = report.steps as f64 / reference.max(1) as f64;
+        let _ = writeln!(
+            out,
+            "turn-then-drive reference for this layout: {reference} steps; this run took {ratio:.2} times as many"
+        );
+    }
     let _ = writeln!(out, "\nsubgoal chain:");
     for (idx, e) in report.chain.iter().enumerate() {
         let _ = writeln!(

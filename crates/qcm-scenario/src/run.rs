@@ -166,6 +166,9 @@ pub struct Report {
     pub steps: u64,
     /// Simulated time, in seconds.
     pub sim_seconds: f64,
+    /// Steps of the turn-then-drive reference for this layout ([`crate::pick_and_place_reference`]),
+    /// when the goal is one `ApproxGoal` whose tolerance it can use.
+    pub reference_steps: Option<u64>,
     /// The subgoal chain: one entry per change of active subgoal or action (a range and then a
     /// tighter target on the same variable with the same action count as one).
     pub chain: Vec<ChainEntry>,
@@ -203,7 +206,7 @@ pub struct Run {
 pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
     let spec = &scenario.file.spec;
     let model = &scenario.model;
-    let world = World::new(spec.world.clone(), spec.layout.clone()).map_err(|source| {
+    let world = World::new(spec.world, spec.layout).map_err(|source| {
         let field = sim_error_field(&source);
         let (line, column) = scenario
             .file
@@ -295,6 +298,12 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
         outcome: outcome.to_owned(),
         steps: world.step_count(),
         sim_seconds: world.time_s(),
+        reference_steps: match spec.goal.as_slice() {
+            [GoalSpec::ApproxGoal { tolerance, .. }] => {
+                Some(crate::pick_and_place_reference(&start, *tolerance).steps)
+            }
+            _ => None,
+        },
         chain,
         plan,
         why_not: why,

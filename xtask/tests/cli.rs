@@ -1,0 +1,122 @@
+//! The command line's contract: exit 0 on success, 1 on a failed run, 2 on bad input; outputs
+//! written where asked; inputs never overwritten.
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn root() -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
+}
+
+fn xtask(args: &[&str]) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_xtask"))
+        .args(args)
+        .current_dir(root())
+        .output()
+        .expect("xtask runs")
+}
+
+fn scratch(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("qcm-cli-{}-{name}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("scratch dir");
+    dir
+}
+
+#[test]
+fn canonical_run_succeeds_and_writes_report_svg_and_dot() {
+    let dir = scratch("ok");
+    let (report, svg, dot) = (
+        dir.join("report.ron"),
+        dir.join("run.svg"),
+        dir.join("model.dot"),
+    );
+    let out = xtask(&[
+        "run",
+        "scenarios/pick_and_place.ron",
+        "--report",
+        report.to_str().expect("utf-8"),
+        "--svg",
+        svg.to_str().expect("utf-8"),
+        "--dot",
+        dot.to_str().expect("utf-8"),
+    ]);
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{stdout}{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    assert!(
+        stdout.contains("succeeded")
+            && stdout.contains("subgoal chain:")
+            && stdout.contains("plan in plain language:"),
+        "{stdout}"
+    );
+    let report = std::fs::read_to_string(report).expect("report written");
+    assert!(report.contains("success: true"), "{report}");
+    assert!(
+        std::fs::read_to_string(svg)
+            .expect("svg written")
+            .starts_with("<svg")
+    );
+    assert!(
+        std::fs::read_to_string(dot)
+            .expect("dot written")
+            .contains("[style=dashed]")
+    );
+}
+
+#[test]
+fn spent_step_budget_exits_1() {
+    let dir = scratch("budget");
+    let source =
+        std::fs::read_to_string(root().join("scenarios/pick_and_place.ron")).expect("scenario");
+    let short = source.replace("max_steps: 3000", "max_steps: 50").replace(
+        "\"../models/pick_and_place.ron\"",
+        &format!("{:?}", root().join("models/pick_and_place.ron")),
+    );
+    let path = dir.join("short.ron");
+    std::fs::write(&path, short).expect("write scenario");
+    let out = xtask(&["run", path.to_str().expect("utf-8")]);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert!(String::from_utf8_lossy(&out.stdout).contains("step budget spent"));
+}
+
+#[test]
+fn bad_input_exits_2_with_file_and_position() {
+    let out = xtask(&[
+        "run",
+        "crates/qcm-scenario/tests/bad/unknown_goal_variable.ron",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("unknown_goal_variable.ron:4:28:"),
+        "{stderr}"
+    );
+    let missing = xtask(&["run", "scenarios/does_not_exist.ron"]);
+    assert_eq!(missing.status.code(), Some(2));
+}
+
+#[test]
+fn outputs_never_overwrite_inputs() {
+    let before = std::fs::read_to_string(root().join("models/pick_and_place.ron")).expect("model");
+    let out = xtask(&[
+        "run",
+        "scenarios/pick_and_place.ron",
+        "--report",
+        "models/pick_and_place.ron",
+    ]);
+    assert_eq!(out.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&out.stderr).contains("refusing to overwrite"));
+    assert_eq!(
+        std::fs::read_to_string(root().join("models/pick_and_place.ron")).expect("model"),
+        before
+    );
+}
