@@ -58,6 +58,15 @@ impl Scenario {
         }
         let mut goal = Vec::new();
         for g in &spec.goal {
+            let invalid = |var: &str, reason: String| {
+                let (line, column) = at(var);
+                ScenarioError::Invalid {
+                    file: file.path.clone(),
+                    line,
+                    column,
+                    message: format!("goal on `{var}`: {reason}"),
+                }
+            };
             let target = match g {
                 GoalSpec::ApproxGoal {
                     target, tolerance, ..
@@ -65,28 +74,13 @@ impl Scenario {
                     value: *target,
                     tolerance: *tolerance,
                 },
-                GoalSpec::RangedGoal { min, max, var } => {
-                    Target::Range(Interval::new(*min, *max).map_err(|e| {
-                        let (line, column) = at(var);
-                        ScenarioError::Invalid {
-                            file: file.path.clone(),
-                            line,
-                            column,
-                            message: format!("goal on `{var}`: {e}"),
-                        }
-                    })?)
-                }
-                GoalSpec::DesiredSignGoal { sign, var } => {
-                    Target::Sign(sign.parse::<Sign>().map_err(|e| {
-                        let (line, column) = at(var);
-                        ScenarioError::Invalid {
-                            file: file.path.clone(),
-                            line,
-                            column,
-                            message: format!("goal on `{var}`: {e}"),
-                        }
-                    })?)
-                }
+                GoalSpec::RangedGoal { min, max, var } => Target::Range(
+                    Interval::new(*min, *max).map_err(|e| invalid(var, e.to_string()))?,
+                ),
+                GoalSpec::DesiredSignGoal { sign, var } => Target::Sign(
+                    sign.parse::<Sign>()
+                        .map_err(|e| invalid(var, e.to_string()))?,
+                ),
             };
             let subgoal = Subgoal::new(&model, g.var(), target).map_err(|source| {
                 let (line, column) = at(g.var());
