@@ -21,7 +21,11 @@ impl Model {
     ///     relations: vec![RelationSpec {
     ///         target: "d_temp".into(),
     ///         parents: vec!["power".into()],
-    ///         regions: vec![RegionSpec { when: vec![], table: TableSpec(vec![("0".into(), "-".into()), ("+".into(), "+".into())]) }],
+    ///         regions: vec![RegionSpec {
+    ///         when: vec![],
+    ///         table: TableSpec(vec![("0".into(), "-".into()), ("+".into(), "+".into())]),
+    ///         ..Default::default()
+    ///     }],
     ///         ..Default::default()
     ///     }],
     ///     ..Default::default()

@@ -113,15 +113,19 @@ pub struct RelationSpec {
     /// region with an empty `when`.
     pub regions: Vec<RegionSpec>,
     /// The truth table for every part of the context space that no region covers.
-    #[serde(default)]
+    #[serde(default, skip_serializing_if = "Option::is_none")]
     pub otherwise: Option<TableSpec>,
+    /// For a learned model: the landmarks of the regions, with their uncertainty.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub landmarks: Vec<LandmarkSpec>,
     /// Why the relation holds.
     #[serde(default)]
     pub doc: String,
 }
 
 /// A truth table as written: rows of parent signs (one character per parent, `""` for no
-/// parents) to an output sign set (`+`, `0`, `-`, or ambiguous such as `0+` or `?`).
+/// parents) to an output sign set (`+`, `0`, `-`, or ambiguous such as `0+` or `?`), or to
+/// `unknown` for a row that was never observed (a learner writes these; a planner never relies on them).
 ///
 /// Kept as a list of pairs so that a row written twice is reported, not silently merged.
 #[derive(Debug, Clone, Default, PartialEq)]
@@ -170,6 +174,32 @@ pub struct RegionSpec {
     pub when: Vec<(String, ConditionSpec)>,
     /// The truth table in the region.
     pub table: TableSpec,
+    /// For a learned model: the samples behind each row, keyed like the table.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub evidence: BTreeMap<String, Evidence>,
+}
+
+/// How well the samples support one learned truth-table row.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Evidence {
+    /// Samples that fell in the row.
+    pub support: u64,
+    /// Share of them with the row's sign, in [0, 1].
+    pub purity: f64,
+}
+
+/// A learned landmark: where the samples place a border between operating regions.
+#[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct LandmarkSpec {
+    /// The context variable.
+    pub var: String,
+    /// The border value.
+    pub value: f64,
+    /// Half the gap between the nearest samples on either side that behave differently: the
+    /// landmark lies within `value +- error`.
+    pub error: f64,
 }
 
 /// A condition on a context variable.

@@ -38,6 +38,9 @@ pub(crate) enum Detail {
 
 pub(crate) type Problem = (ModelErrorKind, Site);
 
+/// The output written for a truth-table row that was never observed.
+pub const UNKNOWN: &str = "unknown";
+
 /// An item of the expanded model with the site of its raw (pre-substitution) text.
 struct Sited<T> {
     item: T,
@@ -307,9 +310,18 @@ fn expand(
                     .map(|reg| RegionSpec {
                         when: reg.when.iter().map(|(k, c)| (sub(k), c.clone())).collect(),
                         table: reg.table.clone(),
+                        evidence: reg.evidence.clone(),
                     })
                     .collect(),
                 otherwise: r.otherwise.clone(),
+                landmarks: r
+                    .landmarks
+                    .iter()
+                    .map(|l| crate::spec::LandmarkSpec {
+                        var: sub(&l.var),
+                        ..l.clone()
+                    })
+                    .collect(),
                 doc: sub(&r.doc),
             };
             relations.push(Sited {
@@ -597,6 +609,8 @@ impl Builder {
         site_of: impl Fn(Option<(String, usize)>) -> Site,
     ) -> TruthTable {
         let mut table = TruthTable::new(parents.len());
+        // Rows written as `unknown`: never observed, deliberately left without a sign.
+        let mut unknown: Vec<Vec<Sign>> = Vec::new();
         for (row_idx, (row_text, out_text)) in spec.0.iter().enumerate() {
             let nth = spec.0[..row_idx]
                 .iter()
@@ -617,7 +631,11 @@ impl Builder {
                     .push(bad(format!("row `{row_text}` is not a row of signs")));
                 continue;
             };
-            let Ok(out) = out_text.parse::<SignSet>() else {
+            let out = if out_text == UNKNOWN {
+                None
+            } else if let Ok(out) = out_text.parse::<SignSet>() {
+                Some(out)
+            } else {
                 self.problems.push((
                     ModelErrorKind::BadSigns {
                         text: out_text.clone(),
@@ -640,7 +658,25 @@ impl Builder {
                 ));
                 continue;
             }
-            if let Err(e) = table.set(&row, out) {
+            let result = match out {
+                _ if unknown.contains(&row) => Err(AlgebraError::DuplicateRow {
+                    row: row_text.clone(),
+                }),
+                Some(out) => table.set(&row, out),
+                None if row.len() != parents.len() => Err(AlgebraError::Arity {
+                    row: row_text.clone(),
+                    expected: parents.len(),
+                    found: row.len(),
+                }),
+                None if table.eval(&row).is_some() => Err(AlgebraError::DuplicateRow {
+                    row: row_text.clone(),
+                }),
+                None => {
+                    unknown.push(row.clone());
+                    Ok(())
+                }
+            };
+            if let Err(e) = result {
                 let reason = match e {
                     AlgebraError::Arity {
                         expected, found, ..
@@ -657,6 +693,7 @@ impl Builder {
         let missing: Vec<String> = table
             .missing()
             .into_iter()
+            .filter(|row| !unknown.contains(row))
             .filter(|row| {
                 parents
                     .iter()

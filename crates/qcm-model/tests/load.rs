@@ -72,3 +72,23 @@ fn pick_and_place_instantiates_the_pole_coordinate_graph_per_entity() {
     assert!(dot.contains("\"drive\" -> \"d_dist_red\";"), "{dot}");
     assert!(dot.contains("subgraph cluster_"), "{dot}");
 }
+
+#[test]
+fn unknown_rows_are_accepted_once_and_not_reported_missing() {
+    let model = |rows: &str| {
+        format!(
+            r#"(name: "u", actions: [(name: "push")], states: [(name: "x")],
+               relations: [(target: "d_x", parents: ["push"], regions: [(when: [], table: {{{rows}}})])])"#
+        )
+    };
+    let ok = qcm_model::load_str(&model(r#""-": "-", "0": "0", "+": "unknown""#), "u.ron");
+    let relation_table = ok.expect("unknown rows load").relations()[0].regions[0]
+        .table
+        .clone();
+    assert_eq!(relation_table.eval(&[qcm_algebra::Sign::Plus]), None);
+    let twice = qcm_model::load_str(
+        &model(r#""-": "-", "0": "0", "+": "unknown", "+": "+""#),
+        "u.ron",
+    );
+    assert!(twice.unwrap_err().to_string().contains("given twice"));
+}
