@@ -8,6 +8,7 @@ use std::process::Command;
 const ALLOWED: &[(&str, &[&str])] = &[
     ("qcm-algebra", &[]),
     ("qcm-model", &["qcm-algebra"]),
+    ("qcm-learn", &["qcm-algebra", "qcm-model"]),
     ("qcm-plan", &["qcm-algebra", "qcm-model"]),
     ("qcm-drive", &["qcm-algebra", "qcm-model", "qcm-plan"]),
     ("qcm-sim", &[]),

@@ -46,3 +46,4 @@ mod validate;
 pub use error::{Location, ModelError, ModelErrorKind, ModelErrors};
 pub use load::{load_file, load_str, parse_spec};
 pub use model::{Model, Region, RegionIdx, RelId, Relation, VarId, VarKind, Variable};
+pub use validate::UNKNOWN;

@@ -1,0 +1,268 @@
+//! The learner: for every observed variable, the qualitative function of its change, with its
+//! parents, its operating regions and landmarks, and the evidence behind every row.
+
+use std::collections::BTreeMap;
+
+use qcm_algebra::{Domain, Sign, SignSet};
+use qcm_model::spec::{
+    ConditionSpec, Evidence, LandmarkSpec, ModelSpec, RegionSpec, RelationSpec, TableSpec,
+};
+use qcm_model::{Model, VarKind};
+
+use crate::LearnError;
+use crate::samples::{Samples, samples};
+use crate::trace::Trace;
+use crate::tree::{Bound, Leaf, Tree, TreeOptions, grow, row_output};
+
+/// Options of the learner; every field documents its default.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct LearnOptions {
+    /// A change smaller than this (in the variable's units per step) counts as zero (default 1e-6).
+    pub deadband: f64,
+    /// Share of contradicting samples a truth-table row tolerates before it is written as
+    /// ambiguous (default 0.05).
+    pub noise: f64,
+    /// A context split must fix at least this many samples (default 3).
+    pub min_support: u32,
+    /// Deepest context split (default 8).
+    pub max_depth: usize,
+}
+
+impl Default for LearnOptions {
+    fn default() -> Self {
+        LearnOptions {
+            deadband: 1e-6,
+            noise: 0.05,
+            min_support: 3,
+            max_depth: 8,
+        }
+    }
+}
+
+/// What was learned about one relation, for the learning report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct RelationReport {
+    /// The target, `d_x`.
+    pub target: String,
+    /// Parents kept.
+    pub parents: Vec<String>,
+    /// Context variables split on.
+    pub contexts: Vec<String>,
+    /// Operating regions.
+    pub n_regions: usize,
+    /// Rows never observed, over all regions.
+    pub n_unknown_rows: usize,
+    /// Rows written as ambiguous (too many contradicting samples).
+    pub n_ambiguous_rows: usize,
+}
+
+/// A learned model and its report.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Learned {
+    /// The model, in the same format the planner reads.
+    pub spec: ModelSpec,
+    /// Per relation.
+    pub relations: Vec<RelationReport>,
+    /// Samples used.
+    pub n_samples: usize,
+    /// Episodes in the trace.
+    pub n_episodes: usize,
+}
+
+/// Learns the relations of `schema`'s variables from `trace`.
+///
+/// The schema is a model whose variables (actions, states with their ranges and annotations,
+/// discrete variables) are kept and whose relations, if any, are replaced by the learned ones.
+pub fn learn(
+    schema: &ModelSpec,
+    trace: &Trace,
+    options: &LearnOptions,
+) -> Result<Learned, LearnError> {
+    let mut skeleton = schema.clone();
+    skeleton.relations.clear();
+    for template in &mut skeleton.templates {
+        template.relations.clear();
+    }
+    let model = Model::from_spec(&skeleton).map_err(LearnError::Schema)?;
+    let data = samples(&model, trace, options.deadband)?;
+    let mut relations = Vec::new();
+    let mut reports = Vec::new();
+    let contexts: Vec<usize> = (0..data.observed.len()).collect();
+    let root: Vec<(usize, Bound)> = data
+        .observed
+        .iter()
+        .enumerate()
+        .map(|(j, id)| {
+            let bound = match model.var(*id).domain {
+                Domain::Signs(signs) => Bound::Signs(signs),
+                Domain::Continuous(range) => Bound::Range(range.min(), range.max()),
+            };
+            (j, bound)
+        })
+        .collect();
+    let tree_options = TreeOptions {
+        min_support: options.min_support,
+        max_depth: options.max_depth,
+    };
+    for target in 0..data.observed.len() {
+        let tree = grow(&data, target, &contexts, &root, tree_options);
+        let (relation, report) = relation(&model, &data, target, &tree, options.noise);
+        relations.push(relation);
+        reports.push(report);
+    }
+    skeleton.relations = relations;
+    if skeleton.doc.is_empty() {
+        skeleton.doc = format!(
+            "learned from {} samples in {} episodes",
+            data.len(),
+            data.n_episodes
+        );
+    }
+    Ok(Learned {
+        spec: skeleton,
+        relations: reports,
+        n_samples: data.len(),
+        n_episodes: data.n_episodes,
+    })
+}
+
+/// Whether action `a` (index into the tuple) changes any leaf's output, ignoring unseen rows.
+fn action_matters(data: &Samples, leaves: &[Leaf], a: usize, noise: f64) -> bool {
+    let n_actions = data.actions.len();
+    let stride = 3u32.pow((n_actions - 1 - a) as u32);
+    leaves.iter().any(|leaf| {
+        (0..data.n_tuples() as u32).any(|t| {
+            let digit = (t / stride) % 3;
+            let outputs: Vec<SignSet> = (0..3)
+                .filter_map(|d| {
+                    row_output(
+                        &leaf.counts[(t - digit * stride + d * stride) as usize],
+                        noise,
+                    )
+                })
+                .collect();
+            outputs.windows(2).any(|w| w[0] != w[1])
+        })
+    })
+}
+
+fn relation(
+    model: &Model,
+    data: &Samples,
+    target: usize,
+    tree: &Tree,
+    noise: f64,
+) -> (RelationSpec, RelationReport) {
+    let name = |j: usize| model.name(data.observed[j]).to_owned();
+    let kept: Vec<usize> = (0..data.actions.len())
+        .filter(|a| action_matters(data, &tree.leaves, *a, noise))
+        .collect();
+    let parents: Vec<String> = kept
+        .iter()
+        .map(|a| model.name(data.actions[*a]).to_owned())
+        .collect();
+    let mut n_unknown = 0;
+    let mut n_ambiguous = 0;
+    let mut regions = Vec::new();
+    for leaf in &tree.leaves {
+        // Rows over the kept parents: counts summed over the dropped actions.
+        let mut rows: BTreeMap<Vec<Sign>, [u32; 3]> = BTreeMap::new();
+        for t in 0..data.n_tuples() as u32 {
+            let signs = data.tuple_signs(t);
+            let key: Vec<Sign> = kept.iter().map(|a| signs[*a]).collect();
+            let entry = rows.entry(key).or_insert([0; 3]);
+            for (slot, c) in entry.iter_mut().zip(leaf.counts[t as usize]) {
+                *slot += c;
+            }
+        }
+        let mut table = Vec::new();
+        let mut evidence = BTreeMap::new();
+        for (key, counts) in &rows {
+            let row = Sign::format_row(key);
+            let total: u32 = counts.iter().sum();
+            match row_output(counts, noise) {
+                None => {
+                    n_unknown += 1;
+                    table.push((row, qcm_model::UNKNOWN.to_owned()));
+                }
+                Some(out) => {
+                    if out.single().is_none() {
+                        n_ambiguous += 1;
+                    }
+                    let max = counts.iter().max().copied().unwrap_or(0);
+                    evidence.insert(
+                        row.clone(),
+                        Evidence {
+                            support: u64::from(total),
+                            purity: round3(f64::from(max) / f64::from(total)),
+                        },
+                    );
+                    table.push((row, out.to_string()));
+                }
+            }
+        }
+        let when = leaf
+            .bounds
+            .iter()
+            .map(|(j, bound)| {
+                let condition = match bound {
+                    Bound::Range(min, max) => ConditionSpec::In(round6(*min), round6(*max)),
+                    Bound::Signs(signs) => ConditionSpec::Is(signs.to_string()),
+                };
+                (name(*j), condition)
+            })
+            .collect();
+        regions.push(RegionSpec {
+            when,
+            table: TableSpec(table),
+            evidence,
+        });
+    }
+    let mut contexts: Vec<String> = Vec::new();
+    for l in &tree.landmarks {
+        if !contexts.contains(&name(l.var)) {
+            contexts.push(name(l.var));
+        }
+    }
+    let landmarks = tree
+        .landmarks
+        .iter()
+        .filter(|l| model.var(data.observed[l.var]).kind != VarKind::Discrete)
+        .map(|l| LandmarkSpec {
+            var: name(l.var),
+            value: round6(l.value),
+            error: round6(l.error),
+        })
+        .collect();
+    let target_name = format!("d_{}", name(target));
+    let relation = RelationSpec {
+        target: target_name.clone(),
+        parents: parents.clone(),
+        regions,
+        otherwise: None,
+        landmarks,
+        doc: String::new(),
+    };
+    let report = RelationReport {
+        target: target_name,
+        parents,
+        contexts,
+        n_regions: tree.leaves.len(),
+        n_unknown_rows: n_unknown,
+        n_ambiguous_rows: n_ambiguous,
+    };
+    (relation, report)
+}
+
+/// Rounds for a readable, stable file: landmarks to 1e-6.
+fn round6(x: f64) -> f64 {
+    if x.is_finite() {
+        (x * 1e6).round() / 1e6
+    } else {
+        x
+    }
+}
+
+fn round3(x: f64) -> f64 {
+    (x * 1e3).round() / 1e3
+}

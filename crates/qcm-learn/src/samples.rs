@@ -1,0 +1,116 @@
+//! From a trace to samples: the context at each step, the actions taken, and the sign of the
+//! change of every observed variable to the next step.
+
+use qcm_algebra::Sign;
+use qcm_model::{Model, VarId, VarKind};
+
+use crate::LearnError;
+use crate::trace::Trace;
+
+/// The samples of a trace, column by column.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Samples {
+    /// The observed variables (states and discretes), in model order.
+    pub observed: Vec<VarId>,
+    /// The action variables, in model order.
+    pub actions: Vec<VarId>,
+    /// `context[j][i]`: value of observed variable `j` at sample `i`.
+    pub context: Vec<Vec<f64>>,
+    /// `tuple[i]`: the actions' signs at sample `i`, as a base-3 index (first action most
+    /// significant, `-` = 0, `0` = 1, `+` = 2).
+    pub tuple: Vec<u32>,
+    /// `change[j][i]`: sign of the change of observed variable `j` from sample `i` to the next
+    /// step, as 0 (`-`), 1 (`0`), 2 (`+`).
+    pub change: Vec<Vec<u8>>,
+    /// Episodes in the trace.
+    pub n_episodes: usize,
+}
+
+impl Samples {
+    /// Samples in total.
+    pub fn len(&self) -> usize {
+        self.tuple.len()
+    }
+
+    /// Whether there are none.
+    pub fn is_empty(&self) -> bool {
+        self.tuple.is_empty()
+    }
+
+    /// Number of distinct action tuples (3 to the number of actions).
+    pub fn n_tuples(&self) -> usize {
+        3usize.pow(self.actions.len() as u32)
+    }
+
+    /// The signs of a tuple index.
+    pub fn tuple_signs(&self, mut tuple: u32) -> Vec<Sign> {
+        let mut signs = vec![Sign::Zero; self.actions.len()];
+        for slot in signs.iter_mut().rev() {
+            *slot = Sign::ALL[(tuple % 3) as usize];
+            tuple /= 3;
+        }
+        signs
+    }
+}
+
+/// Builds samples: one per pair of consecutive rows of an episode.
+///
+/// A change within `deadband` (in the variable's units per step) counts as zero; an angle's
+/// change is taken the short way round. Discrete variables change by whole signs, so their
+/// deadband is one half.
+pub fn samples(model: &Model, trace: &Trace, deadband: f64) -> Result<Samples, LearnError> {
+    let column = |id: VarId| {
+        trace
+            .column(model.name(id))
+            .ok_or_else(|| LearnError::MissingColumn {
+                name: model.name(id).to_owned(),
+            })
+    };
+    let observed: Vec<VarId> = model.observed().collect();
+    let actions: Vec<VarId> = model.actions().collect();
+    let obs_cols: Vec<usize> = observed
+        .iter()
+        .map(|id| column(*id))
+        .collect::<Result<_, _>>()?;
+    let act_cols: Vec<usize> = actions
+        .iter()
+        .map(|id| column(*id))
+        .collect::<Result<_, _>>()?;
+    let mut out = Samples {
+        context: vec![Vec::new(); observed.len()],
+        change: vec![Vec::new(); observed.len()],
+        tuple: Vec::new(),
+        observed,
+        actions,
+        n_episodes: trace.episodes.len(),
+    };
+    for episode in &trace.episodes {
+        for pair in episode.windows(2) {
+            let (now, next) = (&pair[0], &pair[1]);
+            let tuple = act_cols.iter().fold(0u32, |acc, &c| {
+                acc * 3 + (Sign::of(now[c]).value() + 1) as u32
+            });
+            out.tuple.push(tuple);
+            for (j, (&c, &id)) in obs_cols.iter().zip(&out.observed).enumerate() {
+                let var = model.var(id);
+                let mut delta = next[c] - now[c];
+                if var.angle {
+                    delta = wrap(delta);
+                }
+                let band = if var.kind == VarKind::Discrete {
+                    0.5
+                } else {
+                    deadband
+                };
+                out.context[j].push(now[c]);
+                out.change[j].push((Sign::of_with_deadband(delta, band).value() + 1) as u8);
+            }
+        }
+    }
+    Ok(out)
+}
+
+fn wrap(x: f64) -> f64 {
+    let r = x.rem_euclid(360.0);
+    if r > 180.0 { r - 360.0 } else { r }
+}

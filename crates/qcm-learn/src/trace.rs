@@ -1,0 +1,319 @@
+//! Exploration traces: a strict CSV reader and a deterministic writer.
+//!
+//! # Format
+//!
+//! - The first line is a header of column names separated by commas (no quoting: names and
+//!   values never contain commas).
+//! - Every column is a variable of the schema (a model file, see [`crate::Schema`]), except two
+//!   optional columns: `episode` (rows with different values belong to different episodes) and
+//!   `time_s` (seconds; must increase within an episode).
+//! - One row is one time step. An empty line also ends an episode.
+//! - Values are numbers. Action values are signs, written `-1`, `0`, `1` (or `-`, `0`, `+`).
+//!   Discrete values are signs of their value (`0` and `1` for yes/no). States are any finite
+//!   number.
+//!
+//! The reader rejects, with the file, the row (1-based line number) and the column name:
+//! a wrong number of fields, a field that is not a number, NaN or infinity, an action value
+//! that is not a sign, time going backwards, a column that the schema does not know, and a
+//! schema variable that has no column.
+
+use std::fmt::Write as _;
+use std::path::{Path, PathBuf};
+
+/// Where in a trace file a problem is.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct TracePosition {
+    /// The file as named by the caller.
+    pub file: PathBuf,
+    /// Line number, from 1 (the header is line 1).
+    pub line: usize,
+    /// The column's name, when the problem is in one column.
+    pub column: Option<String>,
+}
+
+impl std::fmt::Display for TracePosition {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        write!(f, "{}:{}", self.file.display(), self.line)?;
+        if let Some(column) = &self.column {
+            write!(f, ": column `{column}`")?;
+        }
+        Ok(())
+    }
+}
+
+/// A problem with a trace file.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{position}: {kind}")]
+pub struct TraceError {
+    /// Where.
+    pub position: TracePosition,
+    /// What.
+    pub kind: TraceErrorKind,
+}
+
+/// What can be wrong with a trace.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[non_exhaustive]
+pub enum TraceErrorKind {
+    /// The file could not be read.
+    #[error("cannot read the trace: {message}")]
+    Io {
+        /// The operating system's message.
+        message: String,
+    },
+    /// The file has no header line.
+    #[error("the trace is empty (it needs a header line)")]
+    Empty,
+    /// A header column the schema does not know.
+    #[error("not a variable of the schema (nor `episode` or `time_s`)")]
+    UnknownColumn,
+    /// A column named twice in the header.
+    #[error("named twice in the header")]
+    DuplicateColumn,
+    /// A schema variable with no column.
+    #[error("the schema's variable `{name}` has no column")]
+    MissingColumn {
+        /// The variable.
+        name: String,
+    },
+    /// A row with the wrong number of fields.
+    #[error("{found} fields, the header has {expected}")]
+    FieldCount {
+        /// Fields in the header.
+        expected: usize,
+        /// Fields in the row.
+        found: usize,
+    },
+    /// A field that is not a number.
+    #[error("`{text}` is not a number")]
+    NotANumber {
+        /// The field.
+        text: String,
+    },
+    /// NaN or infinity.
+    #[error("`{text}` is not finite")]
+    NotFinite {
+        /// The field.
+        text: String,
+    },
+    /// An action value that is not -1, 0 or 1.
+    #[error("`{text}` is not an action sign (-1, 0, 1)")]
+    NotASign {
+        /// The field.
+        text: String,
+    },
+    /// Time that does not increase within an episode.
+    #[error("time goes backwards ({previous} then {now})")]
+    TimeBackwards {
+        /// The previous row's time.
+        previous: f64,
+        /// This row's time.
+        now: f64,
+    },
+}
+
+/// A trace: named columns of numbers, cut into episodes.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Trace {
+    /// Column names, in file order (without `episode` and `time_s`).
+    pub columns: Vec<String>,
+    /// Episodes, each a list of rows; each row has one value per column.
+    pub episodes: Vec<Vec<Vec<f64>>>,
+}
+
+impl Trace {
+    /// An empty trace with these columns.
+    pub fn new(columns: Vec<String>) -> Trace {
+        Trace {
+            columns,
+            episodes: Vec::new(),
+        }
+    }
+
+    /// The index of a column.
+    pub fn column(&self, name: &str) -> Option<usize> {
+        self.columns.iter().position(|c| c == name)
+    }
+
+    /// Rows in all episodes.
+    pub fn n_rows(&self) -> usize {
+        self.episodes.iter().map(Vec::len).sum()
+    }
+
+    /// Starts a new episode.
+    pub fn start_episode(&mut self) {
+        self.episodes.push(Vec::new());
+    }
+
+    /// Appends a row to the last episode (starting one if there is none).
+    pub fn push(&mut self, row: Vec<f64>) {
+        if self.episodes.is_empty() {
+            self.start_episode();
+        }
+        if let Some(last) = self.episodes.last_mut() {
+            last.push(row);
+        }
+    }
+
+    /// The trace as CSV with an `episode` column; the same trace gives the same bytes.
+    pub fn to_csv(&self) -> String {
+        let mut out = String::from("episode");
+        for c in &self.columns {
+            out.push(',');
+            out.push_str(c);
+        }
+        out.push('\n');
+        for (episode_idx, episode) in self.episodes.iter().enumerate() {
+            for row in episode {
+                let _ = write!(out, "{episode_idx}");
+                for v in row {
+                    let _ = write!(out, ",{v}");
+                }
+                out.push('\n');
+            }
+        }
+        out
+    }
+}
+
+/// How the reader checks one column.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum ColumnKind {
+    /// Values must be -1, 0 or 1.
+    Action,
+    /// Any finite number.
+    Value,
+}
+
+/// Reads a trace; `kind_of` gives the kind of each schema variable (`None`: not in the schema),
+/// and `required` lists the variables that must have a column.
+pub fn read_trace(
+    text: &str,
+    file: &Path,
+    kind_of: impl Fn(&str) -> Option<ColumnKind>,
+    required: &[&str],
+) -> Result<Trace, TraceError> {
+    let at = |line: usize, column: Option<&str>, kind: TraceErrorKind| TraceError {
+        position: TracePosition {
+            file: file.to_path_buf(),
+            line,
+            column: column.map(str::to_owned),
+        },
+        kind,
+    };
+    let mut lines = text
+        .lines()
+        .enumerate()
+        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
+    let Some((_, header)) = lines.next() else {
+        return Err(at(1, None, TraceErrorKind::Empty));
+    };
+    let names: Vec<&str> = header.split(',').map(str::trim).collect();
+    let mut columns = Vec::new();
+    let (mut episode_col, mut time_col) = (None, None);
+    let mut kinds = Vec::new();
+    for (idx, name) in names.iter().enumerate() {
+        if names[..idx].contains(name) {
+            return Err(at(1, Some(name), TraceErrorKind::DuplicateColumn));
+        }
+        match *name {
+            "episode" => episode_col = Some(idx),
+            "time_s" => time_col = Some(idx),
+            _ => match kind_of(name) {
+                Some(kind) => {
+                    columns.push((*name).to_owned());
+                    kinds.push((idx, kind));
+                }
+                None => return Err(at(1, Some(name), TraceErrorKind::UnknownColumn)),
+            },
+        }
+    }
+    if let Some(missing) = required.iter().find(|r| !names.contains(r)) {
+        return Err(at(
+            1,
+            None,
+            TraceErrorKind::MissingColumn {
+                name: (*missing).to_owned(),
+            },
+        ));
+    }
+    let mut trace = Trace::new(columns);
+    let mut last_episode: Option<String> = None;
+    let mut last_time: Option<f64> = None;
+    let mut new_episode = true;
+    for (line, text) in lines {
+        if text.trim().is_empty() {
+            new_episode = true;
+            continue;
+        }
+        let fields: Vec<&str> = text.split(',').map(str::trim).collect();
+        if fields.len() != names.len() {
+            return Err(at(
+                line,
+                None,
+                TraceErrorKind::FieldCount {
+                    expected: names.len(),
+                    found: fields.len(),
+                },
+            ));
+        }
+        if let Some(e) = episode_col {
+            if last_episode.as_deref() != Some(fields[e]) {
+                new_episode = true;
+                last_episode = Some(fields[e].to_owned());
+            }
+        }
+        if new_episode {
+            trace.start_episode();
+            last_time = None;
+            new_episode = false;
+        }
+        if let Some(t) = time_col {
+            let now = number(fields[t]).map_err(|k| at(line, Some("time_s"), k))?;
+            if let Some(previous) = last_time.filter(|p| now <= *p) {
+                return Err(at(
+                    line,
+                    Some("time_s"),
+                    TraceErrorKind::TimeBackwards { previous, now },
+                ));
+            }
+            last_time = Some(now);
+        }
+        let mut row = Vec::with_capacity(kinds.len());
+        for &(idx, kind) in &kinds {
+            let field = fields[idx];
+            let value = match kind {
+                ColumnKind::Action => action(field),
+                ColumnKind::Value => number(field),
+            }
+            .map_err(|k| at(line, Some(names[idx]), k))?;
+            row.push(value);
+        }
+        trace.push(row);
+    }
+    Ok(trace)
+}
+
+fn number(text: &str) -> Result<f64, TraceErrorKind> {
+    let value: f64 = text.parse().map_err(|_| TraceErrorKind::NotANumber {
+        text: text.to_owned(),
+    })?;
+    if value.is_finite() {
+        Ok(value)
+    } else {
+        Err(TraceErrorKind::NotFinite {
+            text: text.to_owned(),
+        })
+    }
+}
+
+fn action(text: &str) -> Result<f64, TraceErrorKind> {
+    match text {
+        "+" | "1" | "+1" | "1.0" => Ok(1.0),
+        "0" | "0.0" | "-0" => Ok(0.0),
+        "-" | "-1" | "-1.0" => Ok(-1.0),
+        _ => Err(TraceErrorKind::NotASign {
+            text: text.to_owned(),
+        }),
+    }
+}

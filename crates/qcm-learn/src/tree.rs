@@ -1,0 +1,292 @@
+//! Operating regions from samples: a tree that splits the context space at landmarks until each
+//! part has a qualitatively deterministic truth table.
+//!
+//! A node's *loss* is the number of samples whose change sign differs from the majority sign of
+//! their action tuple in that node. A split on a context variable is placed where it lowers the
+//! loss most; among boundaries that lower it equally (a plateau between the nearest samples that
+//! behave differently), the landmark is put in the middle, and half the plateau's width is its
+//! uncertainty. A split must fix at least `min_support` samples, so a few contradicting samples
+//! (noise) do not earn a region of their own, while a rare event that always happens in one part
+//! of the space does.
+
+use qcm_algebra::{Sign, SignSet};
+
+use crate::samples::Samples;
+
+/// What bounds one context variable in a leaf.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Bound {
+    /// A continuous variable in `[min, max]`.
+    Range(f64, f64),
+    /// A discrete variable whose sign is in the set.
+    Signs(SignSet),
+}
+
+/// A region of the context space with its sign counts per action tuple.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Leaf {
+    /// Bounds on context variables (index into [`Samples::observed`]), in the order the tree split on them.
+    pub bounds: Vec<(usize, Bound)>,
+    /// `counts[tuple][sign]`: samples of each change sign (`-`, `0`, `+`) per action tuple.
+    pub counts: Vec<[u32; 3]>,
+}
+
+/// A landmark the tree placed.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Landmark {
+    /// The context variable (index into [`Samples::observed`]).
+    pub var: usize,
+    /// The border.
+    pub value: f64,
+    /// Half the gap between the nearest samples on either side that behave differently.
+    pub error: f64,
+}
+
+/// Options of the tree.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TreeOptions {
+    /// A split must fix at least this many samples.
+    pub min_support: u32,
+    /// Deepest split.
+    pub max_depth: usize,
+}
+
+/// The leaves and landmarks learned for one target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Tree {
+    /// The regions, a partition of the context space.
+    pub leaves: Vec<Leaf>,
+    /// Every landmark, in the order the splits were made.
+    pub landmarks: Vec<Landmark>,
+}
+
+fn loss_of(c: &[u32; 3]) -> u32 {
+    c[0] + c[1] + c[2] - c[0].max(c[1]).max(c[2])
+}
+
+/// Grows the tree for the change of observed variable `target`, splitting on `contexts`
+/// (indices into [`Samples::observed`]) whose domains are `root`.
+pub fn grow(
+    samples: &Samples,
+    target: usize,
+    contexts: &[usize],
+    root: &[(usize, Bound)],
+    options: TreeOptions,
+) -> Tree {
+    let labels = &samples.change[target];
+    let sorted: Vec<Vec<u32>> = contexts
+        .iter()
+        .map(|&c| {
+            let mut order: Vec<u32> = (0..samples.len() as u32).collect();
+            let values = &samples.context[c];
+            order.sort_by(|a, b| {
+                values[*a as usize]
+                    .total_cmp(&values[*b as usize])
+                    .then(a.cmp(b))
+            });
+            order
+        })
+        .collect();
+    let mut grower = Grower {
+        root,
+        samples,
+        labels,
+        contexts,
+        options,
+        leaves: Vec::new(),
+        landmarks: Vec::new(),
+        goes_left: vec![false; samples.len()],
+    };
+    let all: Vec<u32> = (0..samples.len() as u32).collect();
+    grower.node(&all, sorted, Vec::new(), 0);
+    Tree {
+        leaves: grower.leaves,
+        landmarks: grower.landmarks,
+    }
+}
+
+struct Grower<'s> {
+    root: &'s [(usize, Bound)],
+    samples: &'s Samples,
+    labels: &'s [u8],
+    contexts: &'s [usize],
+    options: TreeOptions,
+    leaves: Vec<Leaf>,
+    landmarks: Vec<Landmark>,
+    goes_left: Vec<bool>,
+}
+
+struct Best {
+    axis: usize,
+    loss: u32,
+    value: f64,
+    error: f64,
+}
+
+impl Grower<'_> {
+    fn counts(&self, members: &[u32]) -> Vec<[u32; 3]> {
+        let mut counts = vec![[0u32; 3]; self.samples.n_tuples()];
+        for &i in members {
+            counts[self.samples.tuple[i as usize] as usize][self.labels[i as usize] as usize] += 1;
+        }
+        counts
+    }
+
+    fn node(
+        &mut self,
+        members: &[u32],
+        sorted: Vec<Vec<u32>>,
+        bounds: Vec<(usize, Bound)>,
+        depth: usize,
+    ) {
+        let counts = self.counts(members);
+        let loss: u32 = counts.iter().map(loss_of).sum();
+        let best = if loss == 0 || depth >= self.options.max_depth {
+            None
+        } else {
+            self.best_split(&counts, loss, &sorted)
+        };
+        let Some(best) = best.filter(|b| loss - b.loss >= self.options.min_support) else {
+            self.leaves.push(Leaf { bounds, counts });
+            return;
+        };
+        let var = self.contexts[best.axis];
+        let values = &self.samples.context[var];
+        for &i in members {
+            self.goes_left[i as usize] = values[i as usize] < best.value;
+        }
+        let (left_members, right_members): (Vec<u32>, Vec<u32>) =
+            members.iter().partition(|&&i| self.goes_left[i as usize]);
+        let mut left_sorted = Vec::with_capacity(sorted.len());
+        let mut right_sorted = Vec::with_capacity(sorted.len());
+        for list in sorted {
+            let (l, r): (Vec<u32>, Vec<u32>) =
+                list.into_iter().partition(|&i| self.goes_left[i as usize]);
+            left_sorted.push(l);
+            right_sorted.push(r);
+        }
+        self.landmarks.push(Landmark {
+            var,
+            value: best.value,
+            error: best.error,
+        });
+        let (left_bounds, right_bounds) = split_bounds(&bounds, self.root, var, best.value);
+        self.node(&left_members, left_sorted, left_bounds, depth + 1);
+        self.node(&right_members, right_sorted, right_bounds, depth + 1);
+    }
+
+    /// The boundary with the lowest loss over every context variable, or `None` when no
+    /// variable has two distinct values.
+    fn best_split(&self, counts: &[[u32; 3]], loss: u32, sorted: &[Vec<u32>]) -> Option<Best> {
+        let mut best: Option<Best> = None;
+        for (axis, list) in sorted.iter().enumerate() {
+            let values = &self.samples.context[self.contexts[axis]];
+            let mut left = vec![[0u32; 3]; counts.len()];
+            let mut right = counts.to_vec();
+            let mut total = loss;
+            // The plateau of equally good boundaries: first and last sample index before it.
+            let mut axis_best: Option<(u32, usize, usize)> = None;
+            let mut in_plateau = false;
+            for k in 0..list.len().saturating_sub(1) {
+                let i = list[k] as usize;
+                let (t, y) = (self.samples.tuple[i] as usize, self.labels[i] as usize);
+                total -= loss_of(&left[t]) + loss_of(&right[t]);
+                left[t][y] += 1;
+                right[t][y] -= 1;
+                total += loss_of(&left[t]) + loss_of(&right[t]);
+                let (v, next) = (values[i], values[list[k + 1] as usize]);
+                if v >= next {
+                    continue;
+                }
+                match axis_best {
+                    Some((b, start, _)) if total == b && in_plateau => {
+                        axis_best = Some((b, start, k))
+                    }
+                    Some((b, _, _)) if total >= b => in_plateau = false,
+                    _ => {
+                        axis_best = Some((total, k, k));
+                        in_plateau = true;
+                    }
+                }
+            }
+            let Some((axis_loss, start, end)) = axis_best else {
+                continue;
+            };
+            if best.as_ref().is_some_and(|b| b.loss <= axis_loss) {
+                continue;
+            }
+            let lo = values[list[start] as usize];
+            let hi = values[list[end + 1] as usize];
+            best = Some(Best {
+                axis,
+                loss: axis_loss,
+                value: lo + (hi - lo) / 2.0,
+                error: (hi - lo) / 2.0,
+            });
+        }
+        best
+    }
+}
+
+/// The bounds of the two children of a split at `at` on `var`; a variable not split on before
+/// starts from its `root` bound (its domain).
+fn split_bounds(
+    bounds: &[(usize, Bound)],
+    root: &[(usize, Bound)],
+    var: usize,
+    at: f64,
+) -> (Vec<(usize, Bound)>, Vec<(usize, Bound)>) {
+    let mut left = bounds.to_vec();
+    let mut right = bounds.to_vec();
+    let current = bounds
+        .iter()
+        .chain(root)
+        .find(|(v, _)| *v == var)
+        .map(|(_, b)| *b)
+        .unwrap_or(Bound::Range(f64::NEG_INFINITY, f64::INFINITY));
+    let (l, r) = match current {
+        Bound::Range(min, max) => (Bound::Range(min, at), Bound::Range(at, max)),
+        Bound::Signs(signs) => (
+            Bound::Signs(signs.iter().filter(|s| f64::from(s.value()) < at).collect()),
+            Bound::Signs(
+                signs
+                    .iter()
+                    .filter(|s| f64::from(s.value()) >= at)
+                    .collect(),
+            ),
+        ),
+    };
+    for (list, bound) in [(&mut left, l), (&mut right, r)] {
+        match list.iter_mut().find(|(v, _)| *v == var) {
+            Some(slot) => slot.1 = bound,
+            None => list.push((var, bound)),
+        }
+    }
+    (left, right)
+}
+
+/// The sign (or ambiguous set) of one row from its counts: the majority when its share is at
+/// least `1 - noise`, else every sign seen more often than `noise` allows; `None` when unseen.
+pub fn row_output(counts: &[u32; 3], noise: f64) -> Option<SignSet> {
+    let total: u32 = counts.iter().sum();
+    if total == 0 {
+        return None;
+    }
+    let (max_idx, max) = counts
+        .iter()
+        .enumerate()
+        .max_by_key(|(i, c)| (**c, std::cmp::Reverse(*i)))
+        .map(|(i, c)| (i, *c))?;
+    if f64::from(max) >= (1.0 - noise) * f64::from(total) {
+        return Some(SignSet::from(Sign::ALL[max_idx]));
+    }
+    let floor = noise * f64::from(total);
+    Some(
+        Sign::ALL
+            .iter()
+            .zip(counts)
+            .filter(|(_, c)| f64::from(**c) > floor)
+            .map(|(s, _)| *s)
+            .collect(),
+    )
+}
