@@ -33,6 +33,47 @@ enum Command {
         #[arg(long, value_name = "FILE")]
         dot: Option<PathBuf>,
     },
+    /// Let the robot explore a scenario's world and record a trace (CSV) and its schema (RON).
+    Explore {
+        /// The scenario whose world and variables to explore.
+        scenario: PathBuf,
+        /// Steps to record.
+        #[arg(long, default_value_t = 20_000)]
+        steps: u64,
+        /// babble, guided or curious.
+        #[arg(long, default_value = "guided")]
+        policy: qcm_scenario::Policy,
+        /// Seed of every random choice.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// The trace to write; the schema goes beside it as NAME.schema.ron.
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+    },
+    /// Learn a model from a trace and write it in the format the planner reads.
+    Learn {
+        /// The trace (CSV).
+        trace: PathBuf,
+        /// The schema: a model file whose variables are kept (default: TRACE.schema.ron).
+        #[arg(long, value_name = "FILE")]
+        schema: Option<PathBuf>,
+        /// Where to write the learned model (RON).
+        #[arg(long, value_name = "FILE")]
+        out: PathBuf,
+        /// Share of contradicting samples a row tolerates.
+        #[arg(long, default_value_t = 0.05)]
+        noise: f64,
+        /// A change within this many units per step counts as zero.
+        #[arg(long, default_value_t = 1e-6)]
+        deadband: f64,
+    },
+    /// Print the structural difference between two models.
+    DiffModel {
+        /// The reference model.
+        a: PathBuf,
+        /// The model compared with it.
+        b: PathBuf,
+    },
 }
 
 /// Bad input (exit 2) as opposed to a run that failed (exit 1).
@@ -49,12 +90,103 @@ fn main() -> ExitCode {
         } => match run(&scenario, report, svg, dot) {
             Ok(true) => ExitCode::SUCCESS,
             Ok(false) => ExitCode::from(1),
-            Err(BadInput(e)) => {
-                eprintln!("error: {e:#}");
-                ExitCode::from(2)
-            }
+            Err(BadInput(e)) => bad(e),
         },
+        Command::Explore {
+            scenario,
+            steps,
+            policy,
+            seed,
+            out,
+        } => done(explore(&scenario, steps, policy, seed, &out)),
+        Command::Learn {
+            trace,
+            schema,
+            out,
+            noise,
+            deadband,
+        } => done(learn(&trace, schema, &out, noise, deadband)),
+        Command::DiffModel { a, b } => done(
+            qcm_scenario::diff_files(&a, &b)
+                .map(|d| print!("{d}"))
+                .map_err(|e| BadInput(e.into())),
+        ),
     }
+}
+
+fn bad(e: anyhow::Error) -> ExitCode {
+    eprintln!("error: {e:#}");
+    ExitCode::from(2)
+}
+
+fn done(result: Result<(), BadInput>) -> ExitCode {
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(BadInput(e)) => bad(e),
+    }
+}
+
+fn explore(
+    path: &Path,
+    steps: u64,
+    policy: qcm_scenario::Policy,
+    seed: u64,
+    out: &Path,
+) -> Result<(), BadInput> {
+    let scenario = qcm_scenario::Scenario::load(path).map_err(|e| BadInput(e.into()))?;
+    let schema_path = qcm_scenario::schema_path_for(out);
+    let inputs = [scenario.file.path.clone(), scenario.model_path.clone()];
+    for file in [out, schema_path.as_path()] {
+        refuse_inputs(file, &inputs).map_err(BadInput)?;
+    }
+    let bar = indicatif::ProgressBar::new(steps);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} steps ({eta})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_message(format!("exploring ({policy:?})"));
+    let mut options = qcm_scenario::ExploreOptions::new(steps, policy);
+    options.seed = seed;
+    let exploration = qcm_scenario::explore(&scenario, &options, &mut |n| bar.set_position(n))
+        .map_err(|e| BadInput(e.into()))?;
+    bar.finish_and_clear();
+    let (csv, schema) = qcm_scenario::exploration_files(&exploration);
+    write(out, &csv, "trace")?;
+    write(&schema_path, &schema, "schema")?;
+    Ok(())
+}
+
+fn learn(
+    trace: &Path,
+    schema: Option<PathBuf>,
+    out: &Path,
+    noise: f64,
+    deadband: f64,
+) -> Result<(), BadInput> {
+    let schema = schema.unwrap_or_else(|| qcm_scenario::schema_path_for(trace));
+    refuse_inputs(out, &[trace.to_path_buf(), schema.clone()]).map_err(BadInput)?;
+    let options = qcm_scenario::LearnOptions {
+        noise,
+        deadband,
+        ..qcm_scenario::LearnOptions::default()
+    };
+    let learned =
+        qcm_scenario::learn_files(trace, &schema, &options).map_err(|e| BadInput(e.into()))?;
+    print!("{}", qcm_scenario::learn_report(&learned));
+    let header = format!("// Learned by `cargo xtask learn {}`.\n", trace.display());
+    write(
+        out,
+        &format!("{header}{}", qcm_scenario::model_ron(&learned.spec)),
+        "model",
+    )
+}
+
+fn write(file: &Path, text: &str, what: &str) -> Result<(), BadInput> {
+    std::fs::write(file, text)
+        .with_context(|| format!("cannot write the {what} to {}", file.display()))
+        .map_err(BadInput)?;
+    println!("wrote the {what} to {}", file.display());
+    Ok(())
 }
 
 fn run(
@@ -77,10 +209,7 @@ fn run(
     ];
     for (file, text, what) in outputs {
         if let Some(file) = file {
-            std::fs::write(&file, text)
-                .with_context(|| format!("cannot write the {what} to {}", file.display()))
-                .map_err(BadInput)?;
-            println!("wrote the {what} to {}", file.display());
+            write(&file, &text, what)?;
         }
     }
     Ok(run.report.success)

@@ -17,6 +17,7 @@ const ALLOWED: &[(&str, &[&str])] = &[
         &[
             "qcm-algebra",
             "qcm-model",
+            "qcm-learn",
             "qcm-plan",
             "qcm-drive",
             "qcm-sim",

@@ -2,12 +2,15 @@
 //! part has a qualitatively deterministic truth table.
 //!
 //! A node's *loss* is the number of samples whose change sign differs from the majority sign of
-//! their action tuple in that node. A split on a context variable is placed where it lowers the
-//! loss most; among boundaries that lower it equally (a plateau between the nearest samples that
-//! behave differently), the landmark is put in the middle, and half the plateau's width is its
-//! uncertainty. A split must fix at least `min_support` samples, so a few contradicting samples
-//! (noise) do not earn a region of their own, while a rare event that always happens in one part
-//! of the space does.
+//! their action tuple in that node. A split is placed where it lowers the loss most; among
+//! boundaries that lower it equally (a plateau between the nearest samples that behave
+//! differently), the landmark is put in the middle, and half the plateau's width is its
+//! uncertainty. When no single split lowers the loss enough, but a rare behaviour (a grip, a
+//! button press) was seen often enough, the tree *peels* toward it: it cuts away the part of
+//! the space where it never happens, one condition at a time, until a box holds it. After
+//! growing, a subtree that fixes fewer than `min_support` samples is pruned back to a leaf, so
+//! a few contradicting samples (noise) do not earn a region of their own, while a rare event
+//! that always happens in one part of the space does.
 
 use qcm_algebra::{Sign, SignSet};
 
@@ -118,7 +121,6 @@ struct Grower<'s> {
 
 struct Best {
     axis: usize,
-    loss: u32,
     value: f64,
     error: f64,
 }
@@ -132,13 +134,14 @@ impl Grower<'_> {
         counts
     }
 
+    /// Grows the subtree of a node; returns the loss of its leaves (samples misclassified).
     fn node(
         &mut self,
         members: &[u32],
         sorted: Vec<Vec<u32>>,
         bounds: Vec<(usize, Bound)>,
         depth: usize,
-    ) {
+    ) -> u32 {
         let counts = self.counts(members);
         let loss: u32 = counts.iter().map(loss_of).sum();
         let best = if loss == 0 || depth >= self.options.max_depth {
@@ -146,9 +149,9 @@ impl Grower<'_> {
         } else {
             self.best_split(&counts, loss, &sorted)
         };
-        let Some(best) = best.filter(|b| loss - b.loss >= self.options.min_support) else {
+        let Some(best) = best else {
             self.leaves.push(Leaf { bounds, counts });
-            return;
+            return loss;
         };
         let var = self.contexts[best.axis];
         let values = &self.samples.context[var];
@@ -165,26 +168,51 @@ impl Grower<'_> {
             left_sorted.push(l);
             right_sorted.push(r);
         }
+        let (n_leaves, n_landmarks) = (self.leaves.len(), self.landmarks.len());
         self.landmarks.push(Landmark {
             var,
             value: best.value,
             error: best.error,
         });
         let (left_bounds, right_bounds) = split_bounds(&bounds, self.root, var, best.value);
-        self.node(&left_members, left_sorted, left_bounds, depth + 1);
-        self.node(&right_members, right_sorted, right_bounds, depth + 1);
+        let subtree_loss = self.node(&left_members, left_sorted, left_bounds, depth + 1)
+            + self.node(&right_members, right_sorted, right_bounds, depth + 1);
+        // Pruning: a subtree that fixes fewer than `min_support` samples is noise, not context.
+        if loss.saturating_sub(subtree_loss) < self.options.min_support {
+            self.leaves.truncate(n_leaves);
+            self.landmarks.truncate(n_landmarks);
+            self.leaves.push(Leaf { bounds, counts });
+            return loss;
+        }
+        subtree_loss
     }
 
-    /// The boundary with the lowest loss over every context variable, or `None` when no
-    /// variable has two distinct values.
+    /// The split to make: the boundary that lowers the loss most when it lowers it by at least
+    /// `min_support`; otherwise a peel toward a rare behaviour; otherwise any boundary that
+    /// lowers the loss at all (pruning undoes it if the subtree does not pay off).
     fn best_split(&self, counts: &[[u32; 3]], loss: u32, sorted: &[Vec<u32>]) -> Option<Best> {
-        let mut best: Option<Best> = None;
+        let by_loss = self.loss_split(counts, loss, sorted);
+        match by_loss {
+            Some((gain, best)) if gain >= self.options.min_support => Some(best),
+            other => self.peel(counts, sorted).or(other.map(|(_, b)| b)),
+        }
+    }
+
+    /// The boundary with the lowest loss over every context variable, with its gain, widened to
+    /// the plateau of equally good boundaries around it.
+    fn loss_split(
+        &self,
+        counts: &[[u32; 3]],
+        loss: u32,
+        sorted: &[Vec<u32>],
+    ) -> Option<(u32, Best)> {
+        let mut best: Option<(u32, Best)> = None;
         for (axis, list) in sorted.iter().enumerate() {
             let values = &self.samples.context[self.contexts[axis]];
             let mut left = vec![[0u32; 3]; counts.len()];
             let mut right = counts.to_vec();
             let mut total = loss;
-            // The plateau of equally good boundaries: first and last sample index before it.
+            // Boundaries of the lowest loss: the first and last of the first plateau.
             let mut axis_best: Option<(u32, usize, usize)> = None;
             let mut in_plateau = false;
             for k in 0..list.len().saturating_sub(1) {
@@ -194,8 +222,7 @@ impl Grower<'_> {
                 left[t][y] += 1;
                 right[t][y] -= 1;
                 total += loss_of(&left[t]) + loss_of(&right[t]);
-                let (v, next) = (values[i], values[list[k + 1] as usize]);
-                if v >= next {
+                if values[i] >= values[list[k + 1] as usize] {
                     continue;
                 }
                 match axis_best {
@@ -212,19 +239,87 @@ impl Grower<'_> {
             let Some((axis_loss, start, end)) = axis_best else {
                 continue;
             };
-            if best.as_ref().is_some_and(|b| b.loss <= axis_loss) {
+            if axis_loss >= loss
+                || best
+                    .as_ref()
+                    .is_some_and(|(gain, _)| loss - axis_loss <= *gain)
+            {
                 continue;
             }
             let lo = values[list[start] as usize];
             let hi = values[list[end + 1] as usize];
-            best = Some(Best {
-                axis,
-                loss: axis_loss,
-                value: lo + (hi - lo) / 2.0,
-                error: (hi - lo) / 2.0,
-            });
+            best = Some((
+                loss - axis_loss,
+                Best {
+                    axis,
+                    value: lo + (hi - lo) / 2.0,
+                    error: (hi - lo) / 2.0,
+                },
+            ));
         }
         best
+    }
+
+    /// A peel: a boundary that keeps every sample of a rare behaviour (a minority sign of one
+    /// action tuple, seen at least `min_support` times) on one side and moves as many samples of
+    /// that tuple as possible to the other. Repeated peels close a box around where the rare
+    /// behaviour happens, even when no single split yet lowers the loss (the behaviour needs
+    /// several conditions at once, such as an object that is both near and ahead).
+    fn peel(&self, counts: &[[u32; 3]], sorted: &[Vec<u32>]) -> Option<Best> {
+        let mut best: Option<(u32, Best)> = None;
+        for (t, c) in counts.iter().enumerate() {
+            let majority = (0..3)
+                .max_by_key(|&y| (c[y], std::cmp::Reverse(y)))
+                .unwrap_or(1);
+            for y in (0..3).filter(|&y| y != majority && c[y] >= self.options.min_support) {
+                let is_rare =
+                    |i: usize| self.samples.tuple[i] as usize == t && self.labels[i] as usize == y;
+                let is_other =
+                    |i: usize| self.samples.tuple[i] as usize == t && self.labels[i] as usize != y;
+                for (axis, list) in sorted.iter().enumerate() {
+                    let values = &self.samples.context[self.contexts[axis]];
+                    let (Some(first), Some(last)) = (
+                        list.iter().position(|&i| is_rare(i as usize)),
+                        list.iter().rposition(|&i| is_rare(i as usize)),
+                    ) else {
+                        continue;
+                    };
+                    let v_first = values[list[first] as usize];
+                    let v_last = values[list[last] as usize];
+                    // Below the first rare sample: the nearest other sample of the tuple and how many there are.
+                    let below = list[..first]
+                        .iter()
+                        .filter(|&&i| is_other(i as usize) && values[i as usize] < v_first);
+                    let (n_below, near_below) = below
+                        .fold((0u32, f64::NEG_INFINITY), |(n, m), &i| {
+                            (n + 1, m.max(values[i as usize]))
+                        });
+                    let above = list[last + 1..]
+                        .iter()
+                        .filter(|&&i| is_other(i as usize) && values[i as usize] > v_last);
+                    let (n_above, near_above) = above.fold((0u32, f64::INFINITY), |(n, m), &i| {
+                        (n + 1, m.min(values[i as usize]))
+                    });
+                    for (n, value, error) in [
+                        (
+                            n_below,
+                            near_below + (v_first - near_below) / 2.0,
+                            (v_first - near_below) / 2.0,
+                        ),
+                        (
+                            n_above,
+                            v_last + (near_above - v_last) / 2.0,
+                            (near_above - v_last) / 2.0,
+                        ),
+                    ] {
+                        if n > 0 && value.is_finite() && best.as_ref().is_none_or(|(m, _)| n > *m) {
+                            best = Some((n, Best { axis, value, error }));
+                        }
+                    }
+                }
+            }
+        }
+        best.map(|(_, b)| b)
     }
 }
 

@@ -36,6 +36,7 @@
 //! );
 //! ```
 
+mod diff;
 mod dot;
 mod error;
 mod load;
@@ -43,6 +44,7 @@ mod model;
 pub mod spec;
 mod validate;
 
+pub use diff::{LandmarkMatch, ModelDiff, diff};
 pub use error::{Location, ModelError, ModelErrorKind, ModelErrors};
 pub use load::{load_file, load_str, parse_spec};
 pub use model::{Model, Region, RegionIdx, RelId, Relation, VarId, VarKind, Variable};

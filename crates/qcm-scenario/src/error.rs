@@ -91,6 +91,12 @@ pub enum ScenarioError {
         /// What is wrong.
         source: qcm_sim::SimError,
     },
+    /// A trace file is bad (the error names the file, the row and the column).
+    #[error("{0}")]
+    Trace(qcm_learn::TraceError),
+    /// Learning could not run.
+    #[error("{0}")]
+    Learn(String),
     /// The model file the scenario names cannot be read.
     #[error("{}:{line}:{column}: cannot read the model file {}: {message}", file.display(), model.display())]
     ModelFile {
@@ -105,4 +111,10 @@ pub enum ScenarioError {
         /// The operating system's message.
         message: String,
     },
+}
+
+impl From<qcm_learn::TraceError> for ScenarioError {
+    fn from(e: qcm_learn::TraceError) -> Self {
+        ScenarioError::Trace(e)
+    }
 }

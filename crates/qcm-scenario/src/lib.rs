@@ -13,15 +13,23 @@
 //! ```
 
 mod bound;
+mod curious;
 mod error;
+mod explore;
 mod file;
+mod learning;
 mod render;
 mod run;
 mod svg;
 
 pub use bound::{Reference, pick_and_place_reference};
 pub use error::ScenarioError;
+pub use explore::{Exploration, ExploreOptions, Policy, explore, schema_of};
 pub use file::{ControlSpec, GoalSpec, ScenarioFile, ScenarioSpec};
+pub use learning::{
+    diff_files, exploration_files, learn_files, learn_report, model_ron, schema_path_for,
+};
+pub use qcm_learn::LearnOptions;
 pub use render::{chain_text, report_ron, summary};
 pub use run::{ChainEntry, Report, Run, Scenario, TracePoint, run};
 pub use svg::svg;

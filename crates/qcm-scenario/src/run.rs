@@ -22,6 +22,8 @@ pub struct Scenario {
     pub model_path: PathBuf,
     /// The world model.
     pub model: Model,
+    /// The world model as written (before validation), for tools that rewrite it.
+    pub spec: qcm_model::spec::ModelSpec,
     /// The goal, checked against the model.
     pub goal: Goal,
     /// The action variable the drive skill executes.
@@ -45,6 +47,7 @@ impl Scenario {
             }
         })?;
         let model = qcm_model::load_str(&model_source, &model_path)?;
+        let model_spec = qcm_model::parse_spec(&model_source, &model_path)?;
         let spec = &file.spec;
         let at = |text: &str| file.position_of(text);
         if spec.max_steps == 0 {
@@ -126,6 +129,7 @@ impl Scenario {
             file,
             model_path,
             model,
+            spec: model_spec,
             goal: Goal(goal),
             action,
         })

@@ -1,0 +1,306 @@
+//! Exploration: drive the simulated robot with a policy and record a trace for the learner.
+//!
+//! Every episode starts from the scenario's layout with the robot at a random free pose, the
+//! button unpressed and the wall as the layout has it. Policies:
+//!
+//! - `babble`: random Drive signs, each held for a random 10 to 90 steps;
+//! - `guided`: a scripted tour of the interesting places, standing in for the paper's manual
+//!   guidance (look around, go to the object, try to carry it to the green location while the
+//!   wall stands, press the button, fetch the object again, bring it to the green location), with
+//!   random babbling between the legs. It reads the simulator's ground truth;
+//! - `curious`: see [`crate::curious`].
+
+use std::collections::VecDeque;
+
+use qcm_algebra::Sign;
+use qcm_drive::drive_skill;
+use qcm_learn::Trace;
+use qcm_model::spec::ModelSpec;
+use qcm_sim::math::Vec2;
+use qcm_sim::{Layout, Observation, WheelCommand, World};
+use rand::{RngExt, SeedableRng};
+use rand_chacha::ChaCha8Rng;
+use serde::{Deserialize, Serialize};
+
+use crate::error::ScenarioError;
+use crate::run::Scenario;
+
+/// How the robot chooses its actions while exploring.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+pub enum Policy {
+    /// Random actions with persistence.
+    Babble,
+    /// A scripted tour of the interesting places.
+    Guided,
+    /// Autonomous, model-driven: learns as it goes and seeks what its model does not know.
+    Curious,
+}
+
+impl std::str::FromStr for Policy {
+    type Err = String;
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s {
+            "babble" => Ok(Policy::Babble),
+            "guided" => Ok(Policy::Guided),
+            "curious" => Ok(Policy::Curious),
+            other => Err(format!(
+                "unknown policy `{other}` (use babble, guided or curious)"
+            )),
+        }
+    }
+}
+
+/// Exploration options; every field documents its default.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct ExploreOptions {
+    /// Steps to record in all (no default: the caller says).
+    pub steps: u64,
+    /// The policy.
+    pub policy: Policy,
+    /// Seed of every random choice; the same seed gives the same trace (default 1).
+    pub seed: u64,
+    /// Steps per episode before the world is reset (default 1200, 20 s).
+    pub episode_steps: u64,
+}
+
+impl ExploreOptions {
+    /// Options with the defaults for `steps` steps of `policy`.
+    pub fn new(steps: u64, policy: Policy) -> ExploreOptions {
+        ExploreOptions {
+            steps,
+            policy,
+            seed: 1,
+            episode_steps: 1200,
+        }
+    }
+}
+
+/// A recorded exploration: the trace and the schema that says what its columns are.
+#[derive(Debug, Clone)]
+pub struct Exploration {
+    /// One row per step: the action taken, then every observed variable.
+    pub trace: Trace,
+    /// The scenario's model with its relations removed: the variables, their kinds and annotations.
+    pub schema: ModelSpec,
+}
+
+/// The scenario's model without its relations: what a learner is told about the variables.
+pub fn schema_of(scenario: &Scenario) -> ModelSpec {
+    let mut schema = scenario.spec.clone();
+    schema.relations.clear();
+    for template in &mut schema.templates {
+        template.relations.clear();
+    }
+    schema.doc = format!(
+        "variables of {} (relations removed, to be learned)",
+        scenario.spec.name
+    );
+    schema
+}
+
+/// A source of actions for one exploration run.
+pub(crate) trait Chooser {
+    /// The Drive sign for this step.
+    fn choose(&mut self, observation: &Observation, rng: &mut ChaCha8Rng, trace: &Trace) -> Sign;
+    /// A new episode begins.
+    fn reset(&mut self, rng: &mut ChaCha8Rng);
+}
+
+/// Records `options.steps` steps of exploration; `progress` is told the steps done so far.
+pub fn explore(
+    scenario: &Scenario,
+    options: &ExploreOptions,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Exploration, ScenarioError> {
+    let mut chooser: Box<dyn Chooser> = match options.policy {
+        Policy::Babble => Box::new(Babble::default()),
+        Policy::Guided => Box::new(Guided::default()),
+        Policy::Curious => Box::new(crate::curious::Curious::new(scenario, schema_of(scenario))),
+    };
+    record(scenario, options, chooser.as_mut(), progress)
+}
+
+pub(crate) fn record(
+    scenario: &Scenario,
+    options: &ExploreOptions,
+    chooser: &mut dyn Chooser,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Exploration, ScenarioError> {
+    let schema = schema_of(scenario);
+    let model = &scenario.model;
+    let action = scenario.action;
+    let columns: Vec<String> = model
+        .actions()
+        .chain(model.observed())
+        .map(|id| model.name(id).to_owned())
+        .collect();
+    let mut trace = Trace::new(columns.clone());
+    let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
+    let mut done = 0u64;
+    while done < options.steps {
+        let mut world = random_start(scenario, &mut rng)?;
+        chooser.reset(&mut rng);
+        trace.start_episode();
+        let episode_steps = options.episode_steps.min(options.steps - done);
+        for _ in 0..=episode_steps {
+            let observation = world.observe();
+            let sign = chooser.choose(&observation, &mut rng, &trace);
+            let mut row = Vec::with_capacity(columns.len());
+            for id in model.actions() {
+                row.push(if id == action {
+                    f64::from(sign.value())
+                } else {
+                    0.0
+                });
+            }
+            for id in model.observed() {
+                row.push(observation.get(model.name(id)).unwrap_or(0.0));
+            }
+            trace.push(row);
+            let wheels = drive_skill(Some(sign));
+            world.step(WheelCommand::new(wheels.left, wheels.right));
+        }
+        done += episode_steps;
+        progress(done);
+    }
+    Ok(Exploration { trace, schema })
+}
+
+/// The scenario's world with the robot at a random pose that the world accepts.
+fn random_start(scenario: &Scenario, rng: &mut ChaCha8Rng) -> Result<World, ScenarioError> {
+    let spec = &scenario.file.spec;
+    let params = spec.world;
+    let margin = params.robot_radius_m + 0.05;
+    let mut last_error = None;
+    for _ in 0..200 {
+        let layout = Layout {
+            robot: Vec2::new(
+                rng.random_range(margin..params.arena_m.x - margin),
+                rng.random_range(margin..params.arena_m.y - margin),
+            ),
+            heading_deg: rng.random_range(-180.0..180.0),
+            ..spec.layout
+        };
+        match World::new(params, layout) {
+            Ok(world) => return Ok(world),
+            Err(e) => last_error = Some(e),
+        }
+    }
+    // The scenario's own layout is valid (it was checked when loaded) unless the world is not.
+    World::new(params, spec.layout).map_err(|source| ScenarioError::World {
+        file: scenario.file.path.clone(),
+        line: 1,
+        column: 1,
+        source: last_error.unwrap_or(source),
+    })
+}
+
+/// Random signs held for a random time.
+#[derive(Debug, Default)]
+pub(crate) struct Babble {
+    sign: Option<Sign>,
+    left: u32,
+}
+
+impl Chooser for Babble {
+    fn choose(&mut self, _: &Observation, rng: &mut ChaCha8Rng, _: &Trace) -> Sign {
+        if self.left == 0 || self.sign.is_none() {
+            self.sign = Some(Sign::ALL[rng.random_range(0..3usize)]);
+            self.left = rng.random_range(10..90u32);
+        }
+        self.left -= 1;
+        self.sign.unwrap_or(Sign::Zero)
+    }
+
+    fn reset(&mut self, _: &mut ChaCha8Rng) {
+        self.left = 0;
+    }
+}
+
+/// One leg of the guided tour.
+#[derive(Debug, Clone, Copy, PartialEq)]
+enum Leg {
+    /// Hold a sign for some steps.
+    Hold(Sign, u32),
+    /// Turn toward an entity until facing it (`or` within 2 degrees).
+    Face(&'static str),
+    /// Drive forward until the distance is below the reach, or for at most some steps.
+    Approach(&'static str, f64, u32),
+    /// Random babbling for some steps.
+    Babble(u32),
+}
+
+/// The scripted tour.
+#[derive(Debug, Default)]
+pub(crate) struct Guided {
+    legs: VecDeque<Leg>,
+    babble: Babble,
+    steps_in_leg: u32,
+}
+
+impl Chooser for Guided {
+    fn reset(&mut self, rng: &mut ChaCha8Rng) {
+        let turn = if rng.random_bool(0.5) {
+            Sign::Minus
+        } else {
+            Sign::Plus
+        };
+        self.legs = VecDeque::from(vec![
+            Leg::Hold(turn, 240),
+            Leg::Babble(40),
+            Leg::Face("obj"),
+            Leg::Approach("obj", 0.21, 600),
+            Leg::Face("green"),
+            Leg::Approach("obj_green", 0.02, 400),
+            Leg::Babble(40),
+            Leg::Face("red"),
+            Leg::Approach("red", 0.2, 600),
+            Leg::Hold(-turn, 120),
+            Leg::Face("obj"),
+            Leg::Approach("obj", 0.21, 600),
+            Leg::Face("green"),
+            Leg::Approach("obj_green", 0.02, 600),
+            Leg::Babble(600),
+        ]);
+        self.steps_in_leg = 0;
+    }
+
+    fn choose(&mut self, o: &Observation, rng: &mut ChaCha8Rng, trace: &Trace) -> Sign {
+        loop {
+            let Some(&leg) = self.legs.front() else {
+                return self.babble.choose(o, rng, trace);
+            };
+            let value = |name: &str| o.get(name).unwrap_or(0.0);
+            let sign = match leg {
+                Leg::Hold(sign, n) => (self.steps_in_leg < n).then_some(sign),
+                Leg::Babble(n) => {
+                    (self.steps_in_leg < n).then(|| self.babble.choose(o, rng, trace))
+                }
+                Leg::Face(e) => {
+                    let or = value(&format!("or_{e}"));
+                    (or.abs() > 2.0 && self.steps_in_leg < 400).then_some(if or > 0.0 {
+                        Sign::Minus
+                    } else {
+                        Sign::Plus
+                    })
+                }
+                Leg::Approach(e, reach, n) => {
+                    let held = value("holding") > 0.5;
+                    let needs_object = e == "obj_green" && !held;
+                    (value(&format!("dist_{e}")) > reach && self.steps_in_leg < n && !needs_object)
+                        .then_some(Sign::Zero)
+                }
+            };
+            match sign {
+                Some(sign) => {
+                    self.steps_in_leg += 1;
+                    return sign;
+                }
+                None => {
+                    self.legs.pop_front();
+                    self.steps_in_leg = 0;
+                }
+            }
+        }
+    }
+}
