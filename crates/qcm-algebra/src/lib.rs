@@ -17,7 +17,7 @@
 //! use qcm_algebra::{Sign, SignSet, TruthTable};
 //!
 //! // d(dist) as a function of Drive while the object is in front: forward (0) brings it closer.
-//! let mut table = TruthTable::new(1);
+//! let mut table = TruthTable::new(1).unwrap();
 //! table.set(&[Sign::Zero], SignSet::from(Sign::Minus)).unwrap();
 //! table.set(&[Sign::Minus], SignSet::from(Sign::Zero)).unwrap();
 //! table.set(&[Sign::Plus], SignSet::from(Sign::Zero)).unwrap();
@@ -65,6 +65,14 @@ pub enum AlgebraError {
     DuplicateRow {
         /// The row as written.
         row: String,
+    },
+    /// A table with more parents than [`TruthTable::MAX_PARENTS`].
+    #[error("a truth table over {n_parents} parents is too large (at most {max})")]
+    TooManyParents {
+        /// Parents asked for.
+        n_parents: usize,
+        /// The limit.
+        max: usize,
     },
     /// A truth-table row whose output is the empty set of signs.
     #[error("truth-table row `{row}` yields no sign")]

@@ -149,6 +149,8 @@ pub enum CellValue {
     Between(f64, f64),
     /// One sign of a discrete variable.
     Sign(Sign),
+    /// Exactly this value: zero, on a continuous variable that a sign condition splits there.
+    At(f64),
 }
 
 impl fmt::Display for CellValue {
@@ -156,6 +158,7 @@ impl fmt::Display for CellValue {
         match self {
             CellValue::Between(lo, hi) => write!(f, "in ({}, {})", fmt_bound(*lo), fmt_bound(*hi)),
             CellValue::Sign(sign) => write!(f, "= {sign}"),
+            CellValue::At(x) => write!(f, "= {x}"),
         }
     }
 }
@@ -298,24 +301,35 @@ fn cells_of<'a>(
             .collect(),
         Domain::Continuous(range) => {
             let mut marks = vec![range.min, range.max];
+            let mut by_sign = false;
             for condition in conditions {
-                if let Condition::InRange(interval) = condition {
-                    marks.extend(
+                match condition {
+                    Condition::InRange(interval) => marks.extend(
                         [interval.min, interval.max]
                             .into_iter()
                             .filter(|x| range.contains(*x)),
-                    );
+                    ),
+                    // A sign condition on a continuous variable cuts it at 0, and 0 itself is a cell.
+                    Condition::SignIn(_) => by_sign = true,
                 }
+            }
+            let zero_cell = by_sign && range.contains(0.0);
+            if zero_cell {
+                marks.push(0.0);
             }
             marks.sort_by(f64::total_cmp);
             marks.dedup();
             if marks.len() == 1 {
                 return vec![(CellValue::Between(marks[0], marks[0]), marks[0])];
             }
-            marks
+            let mut cells: Vec<(CellValue, f64)> = marks
                 .windows(2)
                 .map(|w| (CellValue::Between(w[0], w[1]), representative(w[0], w[1])))
-                .collect()
+                .collect();
+            if zero_cell {
+                cells.push((CellValue::At(0.0), 0.0));
+            }
+            cells
         }
     }
 }
@@ -375,6 +389,32 @@ mod tests {
             problems
                 .iter()
                 .any(|p| matches!(p, PartitionProblem::Gap { .. }))
+        );
+    }
+
+    #[test]
+    fn sign_conditions_on_a_continuous_axis_cut_it_at_zero() {
+        let plus = OperatingRegion {
+            conditions: vec![("x", Condition::SignIn(SignSet::from(Sign::Plus)))],
+        };
+        let minus = OperatingRegion {
+            conditions: vec![("x", Condition::SignIn(SignSet::from(Sign::Minus)))],
+        };
+        let domain = |_: &&str| Domain::Continuous(Interval::new(-180.0, 180.0).unwrap());
+        // + and - leave exactly the point 0 uncovered.
+        let problems = check_partition(&[plus.clone(), minus], domain);
+        assert_eq!(
+            problems,
+            vec![PartitionProblem::Gap {
+                cell: vec![("x", CellValue::At(0.0))]
+            }]
+        );
+        // Two identical sign regions overlap.
+        let problems = check_partition(&[plus.clone(), plus], domain);
+        assert!(
+            problems
+                .iter()
+                .any(|p| matches!(p, PartitionProblem::Overlap { .. }))
         );
     }
 

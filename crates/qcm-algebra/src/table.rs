@@ -18,14 +18,24 @@ pub struct TruthTable {
 impl TruthTable {
     /// An empty table over `n_parents` parents: every row unknown.
     ///
-    /// Tables are dense (3^n rows), which is what qualitative functions of a handful of parents need.
-    pub fn new(n_parents: usize) -> TruthTable {
-        let n_rows = 3usize.saturating_pow(n_parents as u32);
-        TruthTable {
+    /// Tables are dense (3^n rows), which is what qualitative functions of a handful of parents
+    /// need; more than [`TruthTable::MAX_PARENTS`] parents is an error, not an allocation.
+    pub fn new(n_parents: usize) -> Result<TruthTable, AlgebraError> {
+        if n_parents > TruthTable::MAX_PARENTS {
+            return Err(AlgebraError::TooManyParents {
+                n_parents,
+                max: TruthTable::MAX_PARENTS,
+            });
+        }
+        let n_rows = 3usize.pow(n_parents as u32);
+        Ok(TruthTable {
             n_parents,
             rows: vec![None; n_rows],
-        }
+        })
     }
+
+    /// The most parents a table may have (3^10 = 59049 rows).
+    pub const MAX_PARENTS: usize = 10;
 
     /// The number of parents.
     pub fn n_parents(&self) -> usize {
@@ -129,7 +139,7 @@ mod tests {
 
     #[test]
     fn rows_are_indexed_first_parent_most_significant() {
-        let mut table = TruthTable::new(2);
+        let mut table = TruthTable::new(2).unwrap();
         table
             .set(&[Sign::Plus, Sign::Minus], SignSet::from(Sign::Plus))
             .unwrap();
@@ -143,7 +153,7 @@ mod tests {
 
     #[test]
     fn bad_rows_are_errors() {
-        let mut table = TruthTable::new(1);
+        let mut table = TruthTable::new(1).unwrap();
         assert!(matches!(
             table.set(&[Sign::Plus, Sign::Plus], SignSet::ANY),
             Err(AlgebraError::Arity {
@@ -164,8 +174,17 @@ mod tests {
     }
 
     #[test]
+    fn too_many_parents_is_an_error_not_an_allocation() {
+        assert!(matches!(
+            TruthTable::new(41),
+            Err(AlgebraError::TooManyParents { n_parents: 41, .. })
+        ));
+        assert!(TruthTable::new(TruthTable::MAX_PARENTS).is_ok());
+    }
+
+    #[test]
     fn constant_table_has_one_row() {
-        let mut table = TruthTable::new(0);
+        let mut table = TruthTable::new(0).unwrap();
         table.set(&[], SignSet::from(Sign::Plus)).unwrap();
         assert!(table.is_complete());
         assert_eq!(table.inverse(Sign::Plus), vec![Vec::<Sign>::new()]);

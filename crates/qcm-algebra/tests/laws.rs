@@ -10,23 +10,28 @@ fn sign() -> impl Strategy<Value = Sign> {
     prop::sample::select(Sign::ALL.to_vec())
 }
 
+/// Numbers with zero drawn often, so the ZERO sign is exercised.
+fn number() -> impl Strategy<Value = f64> {
+    prop_oneof![Just(0.0), -1e6f64..1e6, -1.0f64..1.0]
+}
+
 fn sign_set() -> impl Strategy<Value = SignSet> {
     prop::collection::vec(sign(), 1..=3).prop_map(|v| v.into_iter().collect())
 }
 
 proptest! {
     #[test]
-    fn sign_of_a_product_is_the_product_of_signs(a in -1e6f64..1e6, b in -1e6f64..1e6) {
+    fn sign_of_a_product_is_the_product_of_signs(a in number(), b in number()) {
         prop_assert_eq!(Sign::of(a * b), Sign::of(a) * Sign::of(b));
     }
 
     #[test]
-    fn qualitative_addition_is_sound(a in -1e6f64..1e6, b in -1e6f64..1e6) {
+    fn qualitative_addition_is_sound(a in number(), b in number()) {
         prop_assert!((Sign::of(a) + Sign::of(b)).contains(Sign::of(a + b)));
     }
 
     #[test]
-    fn negation_is_an_involution_and_flips_the_number(a in -1e6f64..1e6) {
+    fn negation_is_an_involution_and_flips_the_number(a in number()) {
         prop_assert_eq!(-(-Sign::of(a)), Sign::of(a));
         prop_assert_eq!(-Sign::of(a), Sign::of(-a));
     }
@@ -60,7 +65,7 @@ proptest! {
         outputs in prop::collection::vec(prop::option::of(sign_set()), 9),
         desired in sign(),
     ) {
-        let mut table = TruthTable::new(2);
+        let mut table = TruthTable::new(2).unwrap();
         let rows: Vec<Vec<Sign>> = Sign::ALL.iter().flat_map(|a| Sign::ALL.iter().map(move |b| vec![*a, *b])).collect();
         for (row, out) in rows.iter().zip(&outputs) {
             if let Some(out) = out { table.set(row, *out).unwrap(); }

@@ -194,6 +194,38 @@ pub enum ModelErrorKind {
         /// The name.
         name: String,
     },
+    /// A parent listed twice.
+    #[error("relation `{relation}` lists parent `{parent}` twice")]
+    DuplicateParent {
+        /// The relation's target.
+        relation: String,
+        /// The parent.
+        parent: String,
+    },
+    /// More parents than a truth table may have.
+    #[error("relation `{relation}` has {n_parents} parents; a truth table may have at most {max}")]
+    TooManyParents {
+        /// The relation's target.
+        relation: String,
+        /// Parents given.
+        n_parents: usize,
+        /// The limit.
+        max: usize,
+    },
+    /// Two templates with one name.
+    #[error("template `{name}` is declared twice")]
+    DuplicateTemplate {
+        /// The name.
+        name: String,
+    },
+    /// A value that is both set by an instantaneous relation and integrated from its change.
+    #[error(
+        "`{name}` is the target of an instantaneous relation and its change `d_{name}` has a relation too; it can be determined only one way"
+    )]
+    DeterminedTwice {
+        /// The variable.
+        name: String,
+    },
     /// Two relations for one target.
     #[error("`{name}` is the target of two relations")]
     DuplicateRelation {

@@ -40,6 +40,7 @@ mod diff;
 mod dot;
 mod error;
 mod load;
+mod locate;
 mod model;
 pub mod spec;
 mod validate;

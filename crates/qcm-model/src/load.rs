@@ -5,7 +5,7 @@ use std::path::Path;
 use crate::error::{Location, ModelError, ModelErrorKind, ModelErrors};
 use crate::model::Model;
 use crate::spec::ModelSpec;
-use crate::validate::{Detail, Site, into_errors, validate};
+use crate::validate::{Site, into_errors, validate};
 
 impl Model {
     /// Validates a model written in code; errors carry no location.
@@ -86,90 +86,14 @@ pub fn load_file(path: impl AsRef<Path>) -> Result<Model, ModelErrors> {
     load_str(&source, path)
 }
 
-/// Finds the text a problem refers to; falls back to the nearest enclosing item, then the file start.
+/// Finds the text a problem refers to; falls back to the file start.
 fn locate(source: &str, file: &Path, site: &Site) -> Location {
-    let anchor = find_field(source, site.field, &site.literal, site.nth)
-        .or_else(|| find_field(source, site.field, &site.literal, 0));
-    let offset = anchor.map(|start| {
-        let found = match &site.detail {
-            Detail::None => None,
-            Detail::Literal(text) => find_quoted(source, start, text),
-            Detail::Region(idx) => find_nth_word(source, start, "when", *idx),
-            Detail::RegionLiteral(idx, text, nth) => find_nth_word(source, start, "when", *idx)
-                .and_then(|at| find_nth_quoted(source, at, text, *nth)),
-            Detail::Row(idx, text, nth) => find_nth_word(source, start, "when", *idx)
-                .and_then(|at| find_nth_key(source, at, text, *nth)),
-            Detail::Otherwise(text) => find_nth_word(source, start, "otherwise", 0)
-                .map(|at| find_nth_key(source, at, text, 0).unwrap_or(at)),
-        };
-        found.unwrap_or(start)
-    });
-    let (line, column) = line_col(source, offset.unwrap_or(0));
+    let (line, column) = line_col(source, crate::locate::locate(source, site).unwrap_or(0));
     Location {
         file: file.to_path_buf(),
         line,
         column,
     }
-}
-
-/// The byte offset of the string literal in the `nth` occurrence of `field: "literal"`.
-fn find_field(source: &str, field: &str, literal: &str, nth: usize) -> Option<usize> {
-    let quoted = format!("\"{literal}\"");
-    let mut seen = 0;
-    let mut from = 0;
-    while let Some(pos) = source[from..].find(&quoted) {
-        let at = from + pos;
-        let before = source[..at].trim_end();
-        if let Some(before) = before.strip_suffix(':')
-            && before.trim_end().ends_with(field)
-        {
-            if seen == nth {
-                return Some(at);
-            }
-            seen += 1;
-        }
-        from = at + quoted.len();
-    }
-    None
-}
-
-fn find_quoted(source: &str, from: usize, text: &str) -> Option<usize> {
-    find_nth_quoted(source, from, text, 0)
-}
-
-fn find_nth_quoted(source: &str, from: usize, text: &str, nth: usize) -> Option<usize> {
-    let quoted = format!("\"{text}\"");
-    let mut at = from;
-    for _ in 0..nth {
-        at += source[at..].find(&quoted)? + quoted.len();
-    }
-    source[at..].find(&quoted).map(|p| at + p)
-}
-
-/// The `nth` map key `"text":` at or after `from`.
-fn find_nth_key(source: &str, from: usize, text: &str, nth: usize) -> Option<usize> {
-    let quoted = format!("\"{text}\"");
-    let mut at = from;
-    let mut seen = 0;
-    loop {
-        let pos = source[at..].find(&quoted)? + at;
-        at = pos + quoted.len();
-        if source[at..].trim_start().starts_with(':') {
-            if seen == nth {
-                return Some(pos);
-            }
-            seen += 1;
-        }
-    }
-}
-
-fn find_nth_word(source: &str, from: usize, word: &str, nth: usize) -> Option<usize> {
-    let mut at = from;
-    for _ in 0..=nth {
-        let pos = source[at..].find(word)? + at;
-        at = pos + word.len();
-    }
-    Some(at - word.len())
 }
 
 fn line_col(source: &str, offset: usize) -> (usize, usize) {

@@ -15,10 +15,11 @@ use crate::spec::{
     ConditionSpec, DiscreteSpec, ModelSpec, RegionSpec, RelationSpec, StateSpec, TableSpec,
 };
 
-/// Where in the file a problem sits, as search hints: the loader finds `field: "literal"` (the
-/// `nth` such occurrence), then the detail after it.
+/// Where in the file a problem sits, as search hints: the loader finds, inside the top-level
+/// `section`, the `nth` occurrence of `field: "literal"`, then the detail inside that item.
 #[derive(Debug, Clone, PartialEq)]
 pub(crate) struct Site {
+    pub section: &'static str,
     pub field: &'static str,
     pub literal: String,
     pub nth: usize,
@@ -29,6 +30,8 @@ pub(crate) struct Site {
 pub(crate) enum Detail {
     None,
     Literal(String),
+    /// The `nth` writing of a string inside the item.
+    LiteralNth(String, usize),
     Region(usize),
     RegionLiteral(usize, String, usize),
     /// A truth-table row key: the `nth` writing of `"row":` after a region's `when`.
@@ -44,12 +47,15 @@ pub const UNKNOWN: &str = "unknown";
 /// An item of the expanded model with the site of its raw (pre-substitution) text.
 struct Sited<T> {
     item: T,
+    /// The item as written, before template substitution: what the file's text holds.
+    raw: T,
     site: Site,
     instance: Option<String>,
 }
 
-fn site(field: &'static str, literal: &str, nth: usize) -> Site {
+fn site(section: &'static str, field: &'static str, literal: &str, nth: usize) -> Site {
     Site {
+        section,
         field,
         literal: literal.to_owned(),
         nth,
@@ -66,15 +72,19 @@ impl Site {
     }
 }
 
-/// Counts earlier occurrences of each literal so duplicates point at their own text.
+/// Counts earlier occurrences of each literal within a section, in the section's order, so
+/// duplicates point at their own text.
 #[derive(Default)]
-struct Occurrences(BTreeMap<(&'static str, String), usize>);
+struct Occurrences(BTreeMap<(&'static str, &'static str, String), usize>);
 
 impl Occurrences {
-    fn site(&mut self, field: &'static str, literal: &str) -> Site {
-        let n = self.0.entry((field, literal.to_owned())).or_insert(0);
+    fn site(&mut self, section: &'static str, field: &'static str, literal: &str) -> Site {
+        let n = self
+            .0
+            .entry((section, field, literal.to_owned()))
+            .or_insert(0);
         *n += 1;
-        site(field, literal, *n - 1)
+        site(section, field, literal, *n - 1)
     }
 }
 
@@ -83,13 +93,14 @@ pub(crate) fn validate(spec: &ModelSpec) -> Result<Model, Vec<Problem>> {
     let mut occ = Occurrences::default();
     let (states, discretes, relations) = expand(spec, &mut occ, &mut problems);
     let mut b = Builder {
+        tainted: Vec::new(),
         variables: Vec::new(),
         by_name: BTreeMap::new(),
         problems,
     };
 
     for action in &spec.actions {
-        let site = occ.site("name", &action.name);
+        let site = occ.site("actions", "name", &action.name);
         let values = b.signs(&action.values, &site);
         b.declare(
             Variable::new(&action.name, VarKind::Action, Domain::Signs(values)),
@@ -130,10 +141,22 @@ pub(crate) fn validate(spec: &ModelSpec) -> Result<Model, Vec<Problem>> {
         variables,
         by_name,
         mut problems,
+        ..
     } = b;
-    if problems.is_empty()
-        && let Some((path, site)) = find_cycle(&variables, &rels, &rel_sites)
-    {
+    // A value set instantaneously cannot also be integrated from its own change.
+    for (r, site) in rels.iter().zip(&rel_sites) {
+        let var = &variables[r.target.0];
+        if var.is_observed() && var.change.is_some_and(|c| relation_of[c.0].is_some()) {
+            problems.push((
+                ModelErrorKind::DeterminedTwice {
+                    name: var.name.clone(),
+                },
+                site.clone(),
+            ));
+        }
+    }
+    // The cycle check runs on the relations that were valid, whatever else is wrong.
+    if let Some((path, site)) = find_cycle(&variables, &rels, &rel_sites) {
         problems.push((ModelErrorKind::Cycle { path }, site));
     }
     if !problems.is_empty() {
@@ -181,8 +204,9 @@ fn expand(
         .states
         .iter()
         .map(|s| Sited {
-            site: occ.site("name", &s.name),
+            site: occ.site("states", "name", &s.name),
             item: s.clone(),
+            raw: s.clone(),
             instance: None,
         })
         .collect();
@@ -190,8 +214,9 @@ fn expand(
         .discretes
         .iter()
         .map(|d| Sited {
-            site: occ.site("name", &d.name),
+            site: occ.site("discretes", "name", &d.name),
             item: d.clone(),
+            raw: d.clone(),
             instance: None,
         })
         .collect();
@@ -199,8 +224,9 @@ fn expand(
         .relations
         .iter()
         .map(|r| Sited {
-            site: occ.site("target", &r.target),
+            site: occ.site("relations", "target", &r.target),
             item: r.clone(),
+            raw: r.clone(),
             instance: None,
         })
         .collect();
@@ -208,21 +234,33 @@ fn expand(
     // Sites of template items are counted once per template, not once per instance.
     let mut template_sites: BTreeMap<&str, (Vec<Site>, Vec<Site>, Vec<Site>)> = BTreeMap::new();
     for t in &spec.templates {
-        let s = t.states.iter().map(|s| occ.site("name", &s.name)).collect();
+        let name_site = occ.site("templates", "name", &t.name);
+        let s = t
+            .states
+            .iter()
+            .map(|s| occ.site("templates", "name", &s.name))
+            .collect();
         let d = t
             .discretes
             .iter()
-            .map(|d| occ.site("name", &d.name))
+            .map(|d| occ.site("templates", "name", &d.name))
             .collect();
         let r = t
             .relations
             .iter()
-            .map(|r| occ.site("target", &r.target))
+            .map(|r| occ.site("templates", "target", &r.target))
             .collect();
-        template_sites.insert(&t.name, (s, d, r));
+        if template_sites.insert(&t.name, (s, d, r)).is_some() {
+            problems.push((
+                ModelErrorKind::DuplicateTemplate {
+                    name: t.name.clone(),
+                },
+                name_site,
+            ));
+        }
     }
     for inst in &spec.instances {
-        let inst_site = occ.site("template", &inst.template);
+        let inst_site = occ.site("instances", "template", &inst.template);
         let Some(template) = spec.templates.iter().find(|t| t.name == inst.template) else {
             problems.push((
                 ModelErrorKind::UnknownTemplate {
@@ -283,6 +321,7 @@ fn expand(
             };
             states.push(Sited {
                 item,
+                raw: s.clone(),
                 site: site.clone(),
                 instance: Some(label.clone()),
             });
@@ -296,6 +335,7 @@ fn expand(
             };
             discretes.push(Sited {
                 item,
+                raw: d.clone(),
                 site: site.clone(),
                 instance: Some(label.clone()),
             });
@@ -326,6 +366,7 @@ fn expand(
             };
             relations.push(Sited {
                 item,
+                raw: r.clone(),
                 site: site.clone(),
                 instance: Some(label.clone()),
             });
@@ -341,6 +382,8 @@ fn substitute(text: &str, args: &BTreeMap<String, String>) -> String {
 }
 
 struct Builder {
+    /// Variables whose declaration had a problem.
+    tainted: Vec<VarId>,
     variables: Vec<Variable>,
     by_name: BTreeMap<String, VarId>,
     problems: Vec<Problem>,
@@ -427,7 +470,9 @@ impl Builder {
 
     fn declare_discrete(&mut self, d: &Sited<DiscreteSpec>) {
         let spec = &d.item;
+        let n_before = self.problems.len();
         let values = self.signs(&spec.values, &d.site);
+        let bad_values = self.problems.len() > n_before;
         let mut var = Variable::new(&spec.name, VarKind::Discrete, Domain::Signs(values));
         var.doc = spec.doc.clone();
         for (key, phrase) in &spec.says {
@@ -442,6 +487,9 @@ impl Builder {
             }
         }
         if let Some(id) = self.declare(var, &d.site) {
+            if bad_values {
+                self.tainted.push(id);
+            }
             self.declare_change(id, &d.site);
         }
     }
@@ -453,7 +501,7 @@ impl Builder {
         };
         let site = s
             .site
-            .with(Detail::Literal(s.item.bearing.clone().unwrap_or_default()));
+            .with(Detail::Literal(s.raw.bearing.clone().unwrap_or_default()));
         match self.by_name.get(bearing).copied() {
             Some(b) if self.variables[b.0].kind == VarKind::State => {
                 self.variables[id.0].bearing = Some(b)
@@ -505,24 +553,60 @@ impl Builder {
         let parents: Vec<Option<VarId>> = spec
             .parents
             .iter()
-            .map(|p| {
+            .zip(&r.raw.parents)
+            .map(|(p, raw)| {
                 self.lookup(
                     p,
                     format!("a parent of {name}"),
-                    r.site.with(Detail::Literal(p.clone())),
+                    r.site.with(Detail::Literal(raw.clone())),
                 )
             })
             .collect();
-        let parents: Option<Vec<VarId>> = parents.into_iter().collect();
+        let mut parents: Option<Vec<VarId>> = parents.into_iter().collect();
+        for (idx, p) in spec.parents.iter().enumerate() {
+            let earlier = spec.parents[..idx].iter().filter(|q| *q == p).count();
+            // Reported once per parent, at its second writing.
+            if earlier == 1 {
+                self.problems.push((
+                    ModelErrorKind::DuplicateParent {
+                        relation: name.clone(),
+                        parent: p.clone(),
+                    },
+                    r.site
+                        .with(Detail::LiteralNth(r.raw.parents[idx].clone(), 1)),
+                ));
+            }
+            if earlier > 0 {
+                parents = None;
+            }
+        }
+        if spec.parents.len() > TruthTable::MAX_PARENTS {
+            self.problems.push((
+                ModelErrorKind::TooManyParents {
+                    relation: name.clone(),
+                    n_parents: spec.parents.len(),
+                    max: TruthTable::MAX_PARENTS,
+                },
+                r.site.clone(),
+            ));
+            parents = None;
+        }
         let mut regions = Vec::new();
         for (idx, reg) in spec.regions.iter().enumerate() {
             let region_site = r.site.with(Detail::Region(idx));
             let mut conditions = Vec::new();
-            for (ctx, cond) in &reg.when {
+            let raw_when = r
+                .raw
+                .regions
+                .get(idx)
+                .map(|raw| raw.when.as_slice())
+                .unwrap_or_default();
+            for (k, (ctx, cond)) in reg.when.iter().enumerate() {
+                let raw_ctx = raw_when.get(k).map_or(ctx, |(raw, _)| raw);
                 let Some(id) = self.lookup(
                     ctx,
                     format!("a context of {name}"),
-                    r.site.with(Detail::RegionLiteral(idx, ctx.clone(), 0)),
+                    r.site.with(Detail::RegionLiteral(idx, raw_ctx.clone(), 0)),
                 ) else {
                     continue;
                 };
@@ -608,7 +692,11 @@ impl Builder {
         relation: &str,
         site_of: impl Fn(Option<(String, usize)>) -> Site,
     ) -> TruthTable {
-        let mut table = TruthTable::new(parents.len());
+        let Ok(mut table) = TruthTable::new(parents.len()) else {
+            // Too many parents was reported where the parents were read.
+            return TruthTable::new(0)
+                .unwrap_or_else(|_| unreachable!("a table of no parents is always possible"));
+        };
         // Rows written as `unknown`: never observed, deliberately left without a sign.
         let mut unknown: Vec<Vec<Sign>> = Vec::new();
         for (row_idx, (row_text, out_text)) in spec.0.iter().enumerate() {
@@ -718,6 +806,14 @@ impl Builder {
     }
 
     fn check_regions(&mut self, relation: &Relation, name: &str, site: &Site) {
+        // A context variable whose declaration was bad has no trustworthy domain to check against.
+        if relation
+            .context_vars()
+            .iter()
+            .any(|k| self.tainted.contains(k))
+        {
+            return;
+        }
         let whens: Vec<OperatingRegion<VarId>> =
             relation.regions.iter().map(|r| r.when.clone()).collect();
         let problems = check_partition(&whens, |k| self.variables[k.0].domain);
@@ -762,11 +858,18 @@ impl Builder {
                 )),
             }
         }
-        // One report per kind of problem and region pair is enough to fix the file.
-        found.dedup_by(|a, b| {
-            std::mem::discriminant(&a.0) == std::mem::discriminant(&b.0) && a.1 == b.1
-        });
-        self.problems.extend(found);
+        // Three reports per kind of problem and place are enough to fix the file.
+        let mut kept: Vec<Problem> = Vec::new();
+        for problem in found {
+            let same = |p: &&Problem| {
+                std::mem::discriminant(&p.0) == std::mem::discriminant(&problem.0)
+                    && p.1 == problem.1
+            };
+            if kept.iter().filter(same).count() < 3 {
+                kept.push(problem);
+            }
+        }
+        self.problems.extend(kept);
     }
 }
 
