@@ -257,11 +257,11 @@ pub fn read_trace(
                 },
             ));
         }
-        if let Some(e) = episode_col {
-            if last_episode.as_deref() != Some(fields[e]) {
-                new_episode = true;
-                last_episode = Some(fields[e].to_owned());
-            }
+        if let Some(e) = episode_col
+            && last_episode.as_deref() != Some(fields[e])
+        {
+            new_episode = true;
+            last_episode = Some(fields[e].to_owned());
         }
         if new_episode {
             trace.start_episode();

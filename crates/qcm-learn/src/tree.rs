@@ -323,6 +323,9 @@ impl Grower<'_> {
     }
 }
 
+/// Bounds on context variables, as a leaf keeps them.
+type Bounds = Vec<(usize, Bound)>;
+
 /// The bounds of the two children of a split at `at` on `var`; a variable not split on before
 /// starts from its `root` bound (its domain).
 fn split_bounds(
@@ -330,7 +333,7 @@ fn split_bounds(
     root: &[(usize, Bound)],
     var: usize,
     at: f64,
-) -> (Vec<(usize, Bound)>, Vec<(usize, Bound)>) {
+) -> (Bounds, Bounds) {
     let mut left = bounds.to_vec();
     let mut right = bounds.to_vec();
     let current = bounds

@@ -83,6 +83,12 @@ pub fn why_not(model: &Model, blocked: &Blocked) -> String {
         Reason::NoValue { var } => format!("there is no value for `{}`", model.name(*var)),
         Reason::ActionCannot { sign } => format!("action `{name}` cannot take the sign {sign}"),
         Reason::Loop => format!("`{name}` would depend on itself (loop cut)"),
+        Reason::TooDeep => "the chain is longer than the planner follows (max_depth)".to_owned(),
+        Reason::BeyondSigns => {
+            format!(
+                "`{name}` is set by an instantaneous relation, which can give it a sign but not this value"
+            )
+        }
     };
     format!("{}: {reason}", render_chain(model, &blocked.chain))
 }

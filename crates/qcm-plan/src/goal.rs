@@ -53,8 +53,18 @@ pub enum GoalError {
         /// What the variable accepts.
         expected: &'static str,
     },
-    /// A tolerance that is negative or not a number.
-    #[error("goal on `{name}` has tolerance {tolerance}; it must be a number >= 0")]
+    /// A target value that is not a finite number.
+    #[error("goal on `{name}` has {what} {value}; it must be a finite number")]
+    NotFinite {
+        /// The variable.
+        name: String,
+        /// Which value.
+        what: String,
+        /// The value given.
+        value: String,
+    },
+    /// A tolerance that is negative, infinite or not a number.
+    #[error("goal on `{name}` has tolerance {tolerance}; it must be a finite number >= 0")]
     BadTolerance {
         /// The variable.
         name: String,
@@ -78,13 +88,20 @@ impl Subgoal {
                 expected: "a desired sign",
             });
         }
-        if let Target::Approx { tolerance, .. } = target
-            && (tolerance.is_nan() || tolerance < 0.0)
-        {
-            return Err(GoalError::BadTolerance {
-                name: name.to_owned(),
-                tolerance: tolerance.to_string(),
-            });
+        let bad = |what: &str, value: f64| GoalError::NotFinite {
+            name: name.to_owned(),
+            what: what.to_owned(),
+            value: value.to_string(),
+        };
+        match target {
+            Target::Approx { value, .. } if !value.is_finite() => return Err(bad("target", value)),
+            Target::Approx { tolerance, .. } if !(tolerance.is_finite() && tolerance >= 0.0) => {
+                return Err(GoalError::BadTolerance {
+                    name: name.to_owned(),
+                    tolerance: tolerance.to_string(),
+                });
+            }
+            _ => {}
         }
         Ok(Subgoal { var, target })
     }

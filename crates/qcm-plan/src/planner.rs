@@ -90,7 +90,11 @@ impl Proposal {
             .rev()
             .map(|l| l.subgoal)
             .find(|s| s.is_on_value(model))
-            .unwrap_or(self.chain[0].subgoal)
+            .or(self.chain.first().map(|l| l.subgoal))
+            .unwrap_or(Subgoal {
+                var: self.action,
+                target: Target::Sign(self.sign),
+            })
     }
 }
 
@@ -126,6 +130,11 @@ pub enum Reason {
     },
     /// The subgoal is already on the chain: following it again would loop.
     Loop,
+    /// The chain reached [`PlanOptions::max_depth`] links.
+    TooDeep,
+    /// The target asks for a magnitude that a relation on signs cannot give (a value set by an
+    /// instantaneous relation can only be steered to a sign).
+    BeyondSigns,
 }
 
 /// A branch of the traversal that ended without an action.
@@ -245,10 +254,17 @@ impl<'m> Planner<'m> {
             return;
         };
         let earlier = &chain[..chain.len() - 1];
-        if chain.len() > self.options.max_depth || earlier.iter().any(|l| l.subgoal == subgoal) {
+        let cut = if earlier.iter().any(|l| l.subgoal == subgoal) {
+            Some(Reason::Loop)
+        } else if chain.len() > self.options.max_depth {
+            Some(Reason::TooDeep)
+        } else {
+            None
+        };
+        if let Some(reason) = cut {
             plan.blocked.push(Blocked {
                 chain: chain.clone(),
-                reason: Reason::Loop,
+                reason,
             });
             return;
         }
@@ -282,11 +298,16 @@ impl<'m> Planner<'m> {
                 let Some(step) = remaining(target, current, var.angle) else {
                     return;
                 };
-                // A value set by an instantaneous relation is reached through its parents' values.
-                if let (Some(_), Target::Sign(sign)) =
-                    (self.model.relation_for(subgoal.var), target)
-                {
-                    self.through_relation(chain, sign, state, plan);
+                // A value set by an instantaneous relation is reached through its parents' values:
+                // the relation gives signs, so the target becomes the sign it needs.
+                if self.model.relation_for(subgoal.var).is_some() {
+                    match sign_needed(target, current) {
+                        Some(sign) => self.through_relation(chain, sign, state, plan),
+                        None => plan.blocked.push(Blocked {
+                            chain: chain.clone(),
+                            reason: Reason::BeyondSigns,
+                        }),
+                    }
                     return;
                 }
                 let desired = Sign::of(step);
@@ -407,8 +428,14 @@ impl<'m> Planner<'m> {
             .map(|t| t.inverse(sign))
             .unwrap_or_default();
         if !rows.is_empty() {
+            // Each (parent, sign) once, however many rows ask for it.
+            let mut asked: Vec<(VarId, Sign)> = Vec::new();
             for row in rows {
                 for (parent, parent_sign) in relation.parents.iter().zip(row) {
+                    if asked.contains(&(*parent, parent_sign)) {
+                        continue;
+                    }
+                    asked.push((*parent, parent_sign));
                     let subgoal = Subgoal {
                         var: *parent,
                         target: Target::Sign(parent_sign),
@@ -483,4 +510,36 @@ fn nearest_sign(signs: SignSet, current: Option<f64>) -> Sign {
         .iter()
         .min_by_key(|s| (s.value() - now).abs())
         .unwrap_or(Sign::Zero)
+}
+
+/// The sign an instantaneous target needs: the sign of the values the target accepts that is
+/// nearest to the current one; `None` when the current sign is acceptable but the magnitude is not.
+fn sign_needed(target: Target, current: f64) -> Option<Sign> {
+    let accepted: Vec<Sign> = match target {
+        Target::Sign(sign) => vec![sign],
+        Target::Approx { value, tolerance } => Sign::ALL
+            .into_iter()
+            .filter(|s| sign_interval_meets(*s, value - tolerance, value + tolerance))
+            .collect(),
+        Target::Range(range) => Sign::ALL
+            .into_iter()
+            .filter(|s| sign_interval_meets(*s, range.min(), range.max()))
+            .collect(),
+    };
+    let now = Sign::of(current);
+    if accepted.contains(&now) {
+        return None;
+    }
+    accepted
+        .into_iter()
+        .min_by_key(|s| (s.value() - now.value()).abs())
+}
+
+/// Whether some value of sign `s` lies in `[lo, hi]`.
+fn sign_interval_meets(s: Sign, lo: f64, hi: f64) -> bool {
+    match s {
+        Sign::Minus => lo < 0.0,
+        Sign::Zero => lo <= 0.0 && 0.0 <= hi,
+        Sign::Plus => hi > 0.0,
+    }
 }

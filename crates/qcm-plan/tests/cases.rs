@@ -6,9 +6,7 @@ use std::collections::BTreeMap;
 use std::path::Path;
 
 use qcm_algebra::{Interval, Sign};
-use qcm_plan::{
-    Goal, PlanOptions, Planner, State, Subgoal, Target, explain, render_chain, render_via, why_not,
-};
+use qcm_plan::{Goal, PlanOptions, Planner, State, Subgoal, Target, explain, render_via, why_not};
 use serde::Deserialize;
 
 #[derive(Deserialize)]
@@ -85,13 +83,14 @@ fn check(path: &Path) -> String {
     for b in &plan.blocked {
         out += &format!("blocked: {}\n", why_not(&model, b));
     }
-    let _ = render_chain;
     out
 }
 
 #[test]
 fn planner_cases() {
     insta::glob!("cases/*.ron", |path| {
-        insta::assert_snapshot!(check(path));
+        insta::with_settings!({ omit_expression => true }, {
+            insta::assert_snapshot!(check(path));
+        });
     });
 }

@@ -27,10 +27,10 @@ pub enum ScenarioError {
         message: String,
     },
     /// The model the scenario names has problems.
-    #[error("{0}")]
+    #[error(transparent)]
     Model(#[from] qcm_model::ModelErrors),
     /// A goal state that does not fit the model.
-    #[error("{}:{line}:{column}: {source}", file.display())]
+    #[error("{}:{line}:{column}: {reason}", file.display())]
     Goal {
         /// The scenario file.
         file: PathBuf,
@@ -39,7 +39,7 @@ pub enum ScenarioError {
         /// Column, from 1.
         column: usize,
         /// What is wrong.
-        source: qcm_plan::GoalError,
+        reason: qcm_plan::GoalError,
     },
     /// A variable of the model that the simulator does not observe.
     #[error("{}:{line}:{column}: model variable `{name}` is not observed by the simulator (it observes {observed})", file.display())]
@@ -80,7 +80,7 @@ pub enum ScenarioError {
         message: String,
     },
     /// The world's sizes or layout are impossible.
-    #[error("{}:{line}:{column}: {source}", file.display())]
+    #[error("{}:{line}:{column}: {reason}", file.display())]
     World {
         /// The scenario file.
         file: PathBuf,
@@ -89,10 +89,10 @@ pub enum ScenarioError {
         /// Column, from 1.
         column: usize,
         /// What is wrong.
-        source: qcm_sim::SimError,
+        reason: qcm_sim::SimError,
     },
     /// A trace file is bad (the error names the file, the row and the column).
-    #[error("{0}")]
+    #[error(transparent)]
     Trace(qcm_learn::TraceError),
     /// Learning could not run.
     #[error("{0}")]

@@ -191,7 +191,7 @@ fn random_start(scenario: &Scenario, rng: &mut ChaCha8Rng) -> Result<World, Scen
         file: scenario.file.path.clone(),
         line: 1,
         column: 1,
-        source: last_error.unwrap_or(source),
+        reason: last_error.unwrap_or(source),
     })
 }
 

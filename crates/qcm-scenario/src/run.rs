@@ -50,14 +50,30 @@ impl Scenario {
         let model_spec = qcm_model::parse_spec(&model_source, &model_path)?;
         let spec = &file.spec;
         let at = |text: &str| file.position_of(text);
-        if spec.max_steps == 0 {
-            let (line, column) = file.position_of("max_steps");
-            return Err(ScenarioError::Invalid {
+        let invalid_field = |field: &str, message: &str| {
+            let (line, column) = file.position_of_field(field);
+            ScenarioError::Invalid {
                 file: file.path.clone(),
                 line,
                 column,
-                message: "max_steps must be at least 1".into(),
-            });
+                message: message.to_owned(),
+            }
+        };
+        if spec.max_steps == 0 {
+            return Err(invalid_field("max_steps", "max_steps must be at least 1"));
+        }
+        if spec.goal.is_empty() {
+            return Err(invalid_field("goal", "the goal has no goal state"));
+        }
+        if spec
+            .control
+            .anti_orbit_deg
+            .is_some_and(|x| !(x.is_finite() && x > 0.0))
+        {
+            return Err(invalid_field(
+                "anti_orbit_deg",
+                "anti_orbit_deg must be a positive number of degrees, or None",
+            ));
         }
         let mut goal = Vec::new();
         for g in &spec.goal {
@@ -91,7 +107,7 @@ impl Scenario {
                     file: file.path.clone(),
                     line,
                     column,
-                    source,
+                    reason: source,
                 }
             })?;
             goal.push(subgoal);
@@ -113,10 +129,12 @@ impl Scenario {
             .map(|id| model.name(id))
             .find(|n| !Observation::NAMES.contains(n))
         {
-            let (line, column) = line_col(
-                &model_source,
-                model_source.find(&format!("\"{name}\"")).unwrap_or(0),
-            );
+            // A name made by a template is not in the text: point at the instance's argument instead.
+            let offset = std::iter::once(name)
+                .chain(name.rsplit('_'))
+                .find_map(|part| model_source.find(&format!("\"{part}\"")))
+                .unwrap_or(0);
+            let (line, column) = line_col(&model_source, offset);
             return Err(ScenarioError::Unobserved {
                 file: model_path.clone(),
                 line,
@@ -213,7 +231,7 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
             file: scenario.file.path.clone(),
             line,
             column,
-            source,
+            reason: source,
         }
     })?;
     let start = world.clone();
@@ -297,7 +315,8 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
         steps: world.step_count(),
         sim_seconds: world.time_s(),
         reference_steps: match spec.goal.as_slice() {
-            [GoalSpec::ApproxGoal { tolerance, .. }] => {
+            // The reference is the simulator's task: the object to the green location.
+            [GoalSpec::ApproxGoal { var, tolerance, .. }] if var == "dist_obj_green" => {
                 Some(crate::pick_and_place_reference(&start, *tolerance).steps)
             }
             _ => None,

@@ -24,7 +24,9 @@ fn check(path: &Path) -> String {
 #[test]
 fn scenario_chains() {
     insta::glob!("../../..", "scenarios/*.ron", |path| {
-        insta::assert_snapshot!(check(path));
+        insta::with_settings!({ omit_expression => true }, {
+            insta::assert_snapshot!(check(path));
+        });
     });
 }
 
@@ -107,6 +109,8 @@ fn broken_scenarios_name_file_and_position() {
             Ok(_) => panic!("{} ran", path.display()),
             Err(e) => e.to_string(),
         };
-        insta::assert_snapshot!(error);
+        insta::with_settings!({ omit_expression => true }, {
+            insta::assert_snapshot!(error);
+        });
     });
 }
