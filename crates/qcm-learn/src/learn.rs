@@ -101,6 +101,7 @@ pub fn learn(
         })
         .collect();
     let tree_options = TreeOptions {
+        noise: options.noise,
         min_support: options.min_support,
         max_depth: options.max_depth,
     };
@@ -169,6 +170,14 @@ fn relation(
         let mut rows: BTreeMap<Vec<Sign>, [u32; 3]> = BTreeMap::new();
         for t in 0..data.n_tuples() as u32 {
             let signs = data.tuple_signs(t);
+            // Only the signs each action can take make rows.
+            if signs
+                .iter()
+                .zip(&data.actions)
+                .any(|(s, a)| !model.signs_of(*a).contains(*s))
+            {
+                continue;
+            }
             let key: Vec<Sign> = kept.iter().map(|a| signs[*a]).collect();
             let entry = rows.entry(key).or_insert([0; 3]);
             for (slot, c) in entry.iter_mut().zip(leaf.counts[t as usize]) {

@@ -48,6 +48,9 @@ pub struct Landmark {
 /// Options of the tree.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TreeOptions {
+    /// Share of contradicting samples a row tolerates (see [`row_output`]); two sibling
+    /// leaves whose rows read the same are merged.
+    pub noise: f64,
     /// A split must fix at least this many samples.
     pub min_support: u32,
     /// Deepest split.
@@ -177,8 +180,15 @@ impl Grower<'_> {
         let (left_bounds, right_bounds) = split_bounds(&bounds, self.root, var, best.value);
         let subtree_loss = self.node(&left_members, left_sorted, left_bounds, depth + 1)
             + self.node(&right_members, right_sorted, right_bounds, depth + 1);
-        // Pruning: a subtree that fixes fewer than `min_support` samples is noise, not context.
-        if loss.saturating_sub(subtree_loss) < self.options.min_support {
+        // Pruning: a subtree that fixes fewer than `min_support` samples is noise, not context;
+        // two leaves that say the same thing are one region (fewest regions).
+        let same_leaves = self.leaves.len() == n_leaves + 2 && {
+            let (a, b) = (&self.leaves[n_leaves], &self.leaves[n_leaves + 1]);
+            a.counts.iter().zip(&b.counts).all(|(x, y)| {
+                row_output(x, self.options.noise) == row_output(y, self.options.noise)
+            })
+        };
+        if same_leaves || loss.saturating_sub(subtree_loss) < self.options.min_support {
             self.leaves.truncate(n_leaves);
             self.landmarks.truncate(n_landmarks);
             self.leaves.push(Leaf { bounds, counts });
@@ -187,15 +197,12 @@ impl Grower<'_> {
         subtree_loss
     }
 
-    /// The split to make: the boundary that lowers the loss most when it lowers it by at least
-    /// `min_support`; otherwise a peel toward a rare behaviour; otherwise any boundary that
-    /// lowers the loss at all (pruning undoes it if the subtree does not pay off).
+    /// The split to make: a peel toward a minority behaviour when it lives in a box (one
+    /// condition of that box at a time); otherwise the boundary that lowers the loss most
+    /// (pruning undoes it if the subtree does not pay off).
     fn best_split(&self, counts: &[[u32; 3]], loss: u32, sorted: &[Vec<u32>]) -> Option<Best> {
-        let by_loss = self.loss_split(counts, loss, sorted);
-        match by_loss {
-            Some((gain, best)) if gain >= self.options.min_support => Some(best),
-            other => self.peel(counts, sorted).or(other.map(|(_, b)| b)),
-        }
+        self.peel(counts, sorted)
+            .or_else(|| self.loss_split(counts, loss, sorted).map(|(_, b)| b))
     }
 
     /// The boundary with the lowest loss over every context variable, with its gain, widened to
@@ -261,12 +268,20 @@ impl Grower<'_> {
     }
 
     /// A peel: a boundary that keeps every sample of a rare behaviour (a minority sign of one
-    /// action tuple, seen at least `min_support` times) on one side and moves as many samples of
-    /// that tuple as possible to the other. Repeated peels close a box around where the rare
-    /// behaviour happens, even when no single split yet lowers the loss (the behaviour needs
-    /// several conditions at once, such as an object that is both near and ahead).
+    /// action tuple, seen at least `min_support` times) on one side and moves at least
+    /// `min_support` samples of that tuple to the other. Repeated peels close a box around where
+    /// the rare behaviour happens, even when no single split lowers the loss yet (the behaviour
+    /// needs several conditions at once, such as an object that is both near and ahead).
+    ///
+    /// Only a behaviour that makes up at least half of its tuple's samples inside its box is
+    /// peeled toward.
+    ///
+    /// The landmark goes midway between the rare behaviour's extreme and the nearest sample of
+    /// the same tuple that behaves otherwise *inside the rare samples' box on every other
+    /// variable*: the nearest sample that behaves differently in the same context.
     fn peel(&self, counts: &[[u32; 3]], sorted: &[Vec<u32>]) -> Option<Best> {
         let mut best: Option<(u32, Best)> = None;
+        let n_axes = sorted.len();
         for (t, c) in counts.iter().enumerate() {
             let majority = (0..3)
                 .max_by_key(|&y| (c[y], std::cmp::Reverse(y)))
@@ -274,45 +289,71 @@ impl Grower<'_> {
             for y in (0..3).filter(|&y| y != majority && c[y] >= self.options.min_support) {
                 let is_rare =
                     |i: usize| self.samples.tuple[i] as usize == t && self.labels[i] as usize == y;
-                let is_other =
-                    |i: usize| self.samples.tuple[i] as usize == t && self.labels[i] as usize != y;
+                let value = |axis: usize, i: usize| self.samples.context[self.contexts[axis]][i];
+                // The rare samples' box.
+                let rare: Vec<usize> = sorted[0]
+                    .iter()
+                    .map(|&i| i as usize)
+                    .filter(|&i| is_rare(i))
+                    .collect();
+                let bx: Vec<(f64, f64)> = (0..n_axes)
+                    .map(|a| {
+                        rare.iter()
+                            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &i| {
+                                (lo.min(value(a, i)), hi.max(value(a, i)))
+                            })
+                    })
+                    .collect();
+                let inside_except = |i: usize, skip: usize| {
+                    (0..n_axes).all(|a| a == skip || (bx[a].0..=bx[a].1).contains(&value(a, i)))
+                };
+                // Only a behaviour that would be the majority inside its box is worth closing in
+                // on; scattered contradicting samples (noise) span a box they are a sliver of.
+                let n_inside = sorted[0]
+                    .iter()
+                    .filter(|&&i| {
+                        self.samples.tuple[i as usize] as usize == t
+                            && inside_except(i as usize, usize::MAX)
+                    })
+                    .count();
+                if rare.len() * 2 < n_inside {
+                    continue;
+                }
                 for (axis, list) in sorted.iter().enumerate() {
-                    let values = &self.samples.context[self.contexts[axis]];
-                    let (Some(first), Some(last)) = (
-                        list.iter().position(|&i| is_rare(i as usize)),
-                        list.iter().rposition(|&i| is_rare(i as usize)),
-                    ) else {
-                        continue;
-                    };
-                    let v_first = values[list[first] as usize];
-                    let v_last = values[list[last] as usize];
-                    // Below the first rare sample: the nearest other sample of the tuple and how many there are.
-                    let below = list[..first]
-                        .iter()
-                        .filter(|&&i| is_other(i as usize) && values[i as usize] < v_first);
-                    let (n_below, near_below) = below
-                        .fold((0u32, f64::NEG_INFINITY), |(n, m), &i| {
-                            (n + 1, m.max(values[i as usize]))
-                        });
-                    let above = list[last + 1..]
-                        .iter()
-                        .filter(|&&i| is_other(i as usize) && values[i as usize] > v_last);
-                    let (n_above, near_above) = above.fold((0u32, f64::INFINITY), |(n, m), &i| {
-                        (n + 1, m.min(values[i as usize]))
+                    let (lo, hi) = bx[axis];
+                    let others = list.iter().map(|&i| i as usize).filter(|&i| {
+                        self.samples.tuple[i] as usize == t
+                            && self.labels[i] as usize != y
+                            && inside_except(i, axis)
                     });
+                    let (mut n_below, mut near_below, mut n_above, mut near_above) =
+                        (0u32, f64::NEG_INFINITY, 0u32, f64::INFINITY);
+                    for i in others {
+                        let v = value(axis, i);
+                        if v < lo {
+                            n_below += 1;
+                            near_below = near_below.max(v);
+                        } else if v > hi {
+                            n_above += 1;
+                            near_above = near_above.min(v);
+                        }
+                    }
                     for (n, value, error) in [
                         (
                             n_below,
-                            near_below + (v_first - near_below) / 2.0,
-                            (v_first - near_below) / 2.0,
+                            near_below + (lo - near_below) / 2.0,
+                            (lo - near_below) / 2.0,
                         ),
                         (
                             n_above,
-                            v_last + (near_above - v_last) / 2.0,
-                            (near_above - v_last) / 2.0,
+                            hi + (near_above - hi) / 2.0,
+                            (near_above - hi) / 2.0,
                         ),
                     ] {
-                        if n > 0 && value.is_finite() && best.as_ref().is_none_or(|(m, _)| n > *m) {
+                        if n >= self.options.min_support
+                            && value.is_finite()
+                            && best.as_ref().is_none_or(|(m, _)| n > *m)
+                        {
                             best = Some((n, Best { axis, value, error }));
                         }
                     }
