@@ -66,6 +66,9 @@ enum Command {
         /// A change within this many units per step counts as zero.
         #[arg(long, default_value_t = 1e-6)]
         deadband: f64,
+        /// A context split must fix at least this many samples.
+        #[arg(long, default_value_t = 3)]
+        min_support: u32,
     },
     /// Print the structural difference between two models.
     DiffModel {
@@ -105,7 +108,16 @@ fn main() -> ExitCode {
             out,
             noise,
             deadband,
-        } => done(learn(&trace, schema, &out, noise, deadband)),
+            min_support,
+        } => {
+            let options = qcm_scenario::LearnOptions {
+                noise,
+                deadband,
+                min_support,
+                ..qcm_scenario::LearnOptions::default()
+            };
+            done(learn(&trace, schema, &out, options))
+        }
         Command::DiffModel { a, b } => done(
             qcm_scenario::diff_files(&a, &b)
                 .map(|d| print!("{d}"))
@@ -160,16 +172,10 @@ fn learn(
     trace: &Path,
     schema: Option<PathBuf>,
     out: &Path,
-    noise: f64,
-    deadband: f64,
+    options: qcm_scenario::LearnOptions,
 ) -> Result<(), BadInput> {
     let schema = schema.unwrap_or_else(|| qcm_scenario::schema_path_for(trace));
     refuse_inputs(out, &[trace.to_path_buf(), schema.clone()]).map_err(BadInput)?;
-    let options = qcm_scenario::LearnOptions {
-        noise,
-        deadband,
-        ..qcm_scenario::LearnOptions::default()
-    };
     let learned =
         qcm_scenario::learn_files(trace, &schema, &options).map_err(|e| BadInput(e.into()))?;
     print!("{}", qcm_scenario::learn_report(&learned));

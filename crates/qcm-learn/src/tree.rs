@@ -321,23 +321,40 @@ impl Grower<'_> {
                 }
                 for (axis, list) in sorted.iter().enumerate() {
                     let (lo, hi) = bx[axis];
-                    let others = list.iter().map(|&i| i as usize).filter(|&i| {
-                        self.samples.tuple[i] as usize == t
-                            && self.labels[i] as usize != y
-                            && inside_except(i, axis)
-                    });
-                    let (mut n_below, mut near_below, mut n_above, mut near_above) =
-                        (0u32, f64::NEG_INFINITY, 0u32, f64::INFINITY);
-                    for i in others {
+                    // Samples cut away count over the whole node; the landmark prefers the
+                    // nearest one in the same context (inside the box on the other variables).
+                    let (mut n_below, mut n_above) = (0u32, 0u32);
+                    let (mut below, mut above) = ([f64::NEG_INFINITY; 2], [f64::INFINITY; 2]);
+                    for i in list.iter().map(|&i| i as usize) {
+                        if self.samples.tuple[i] as usize != t || self.labels[i] as usize == y {
+                            continue;
+                        }
                         let v = value(axis, i);
+                        let same_context = inside_except(i, axis);
                         if v < lo {
                             n_below += 1;
-                            near_below = near_below.max(v);
+                            below[0] = below[0].max(v);
+                            if same_context {
+                                below[1] = below[1].max(v);
+                            }
                         } else if v > hi {
                             n_above += 1;
-                            near_above = near_above.min(v);
+                            above[0] = above[0].min(v);
+                            if same_context {
+                                above[1] = above[1].min(v);
+                            }
                         }
                     }
+                    let near_below = if below[1].is_finite() {
+                        below[1]
+                    } else {
+                        below[0]
+                    };
+                    let near_above = if above[1].is_finite() {
+                        above[1]
+                    } else {
+                        above[0]
+                    };
                     for (n, value, error) in [
                         (
                             n_below,

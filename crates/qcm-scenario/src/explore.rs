@@ -173,12 +173,23 @@ fn random_start(scenario: &Scenario, rng: &mut ChaCha8Rng) -> Result<World, Scen
     let margin = params.robot_radius_m + 0.05;
     let mut last_error = None;
     for _ in 0..200 {
-        let layout = Layout {
-            robot: Vec2::new(
+        let point = |rng: &mut ChaCha8Rng, margin: f64| {
+            Vec2::new(
                 rng.random_range(margin..params.arena_m.x - margin),
                 rng.random_range(margin..params.arena_m.y - margin),
-            ),
+            )
+        };
+        // The object is movable, so episodes also start with it elsewhere: what happens at a grip
+        // then varies with everything but what causes it.
+        let object = if rng.random_bool(0.5) {
+            spec.layout.object
+        } else {
+            point(rng, 0.15)
+        };
+        let layout = Layout {
+            robot: point(rng, margin),
             heading_deg: rng.random_range(-180.0..180.0),
+            object,
             ..spec.layout
         };
         match World::new(params, layout) {
@@ -220,6 +231,8 @@ impl Chooser for Babble {
 /// One leg of the guided tour.
 #[derive(Debug, Clone, Copy, PartialEq)]
 enum Leg {
+    /// Turn until the entity is this many degrees off straight ahead (a near miss to come).
+    FaceOff(&'static str, f64),
     /// Hold a sign for some steps.
     Hold(Sign, u32),
     /// Turn toward an entity until facing it (`or` within 2 degrees).
@@ -245,14 +258,26 @@ impl Chooser for Guided {
         } else {
             Sign::Plus
         };
+        let off = |rng: &mut ChaCha8Rng| {
+            rng.random_range(12.0..35.0) * if rng.random_bool(0.5) { 1.0 } else { -1.0 }
+        };
+        let detour = |rng: &mut ChaCha8Rng| Leg::Babble(rng.random_range(20..120u32));
         self.legs = VecDeque::from(vec![
             Leg::Hold(turn, 240),
-            Leg::Babble(40),
+            detour(rng),
+            // Near misses of the object and of the button: close, but not in the gripper.
+            Leg::FaceOff("obj", off(rng)),
+            Leg::Approach("obj", 0.3, 300),
+            detour(rng),
+            Leg::FaceOff("red", off(rng)),
+            Leg::Approach("red", 0.3, 300),
+            detour(rng),
             Leg::Face("obj"),
             Leg::Approach("obj", 0.21, 600),
+            // Carrying the object against the standing wall, briefly.
             Leg::Face("green"),
-            Leg::Approach("obj_green", 0.02, 400),
-            Leg::Babble(40),
+            Leg::Approach("obj_green", 0.02, 150),
+            detour(rng),
             Leg::Face("red"),
             Leg::Approach("red", 0.2, 600),
             Leg::Hold(-turn, 120),
@@ -275,6 +300,14 @@ impl Chooser for Guided {
                 Leg::Hold(sign, n) => (self.steps_in_leg < n).then_some(sign),
                 Leg::Babble(n) => {
                     (self.steps_in_leg < n).then(|| self.babble.choose(o, rng, trace))
+                }
+                Leg::FaceOff(e, target) => {
+                    let error = qcm_plan::wrap_deg(value(&format!("or_{e}")) - target);
+                    (error.abs() > 2.0 && self.steps_in_leg < 400).then_some(if error > 0.0 {
+                        Sign::Minus
+                    } else {
+                        Sign::Plus
+                    })
                 }
                 Leg::Face(e) => {
                     let or = value(&format!("or_{e}"));

@@ -1,0 +1,53 @@
+//! Exploration records reproducible traces that the learner turns into models the planner loads.
+
+use std::path::Path;
+
+use qcm_scenario::{ExploreOptions, LearnOptions, Policy, Scenario, exploration_files, explore};
+
+fn scenario() -> Scenario {
+    Scenario::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/pick_and_place.ron"))
+        .expect("loads")
+}
+
+#[test]
+fn the_same_seed_gives_the_same_trace_bytes() {
+    let scenario = scenario();
+    for policy in [Policy::Babble, Policy::Guided, Policy::Curious] {
+        let mut options = ExploreOptions::new(1500, policy);
+        options.seed = 3;
+        let a = exploration_files(&explore(&scenario, &options, &mut |_| {}).expect("explores")).0;
+        let b = exploration_files(&explore(&scenario, &options, &mut |_| {}).expect("explores")).0;
+        assert_eq!(a, b, "{policy:?}");
+        assert_eq!(
+            a.lines().count(),
+            1 + 1500 + 2,
+            "{policy:?}: header, one row per step, and a last row per episode"
+        );
+    }
+}
+
+#[test]
+fn every_policy_yields_a_trace_the_learner_turns_into_a_valid_model() {
+    let scenario = scenario();
+    for policy in [Policy::Babble, Policy::Guided, Policy::Curious] {
+        let exploration =
+            explore(&scenario, &ExploreOptions::new(2400, policy), &mut |_| {}).expect("explores");
+        let learned = qcm_learn::learn(
+            &exploration.schema,
+            &exploration.trace,
+            &LearnOptions::default(),
+        )
+        .expect("learns");
+        let model = qcm_model::Model::from_spec(&learned.spec)
+            .unwrap_or_else(|e| panic!("{policy:?}: {e}"));
+        // Turning in place moves every bearing: the learner finds drive as a parent of d_or_red.
+        let d_or_red = model
+            .relation_for(model.id("d_or_red").expect("variable"))
+            .expect("learned");
+        assert_eq!(
+            d_or_red.parents,
+            vec![model.id("drive").expect("action")],
+            "{policy:?}"
+        );
+    }
+}
