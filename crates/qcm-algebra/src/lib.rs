@@ -30,7 +30,8 @@ mod sign;
 mod table;
 
 pub use region::{
-    CellValue, Condition, Domain, Interval, OperatingRegion, PartitionProblem, check_partition,
+    CellValue, Condition, Domain, Interval, OperatingRegion, PartitionProblem, cell_point,
+    check_partition,
 };
 pub use sign::{ParseSignError, Sign, SignSet};
 pub use table::TruthTable;

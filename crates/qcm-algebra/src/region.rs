@@ -324,7 +324,7 @@ fn cells_of<'a>(
             }
             let mut cells: Vec<(CellValue, f64)> = marks
                 .windows(2)
-                .map(|w| (CellValue::Between(w[0], w[1]), representative(w[0], w[1])))
+                .map(|w| (CellValue::Between(w[0], w[1]), cell_point(w[0], w[1])))
                 .collect();
             if zero_cell {
                 cells.push((CellValue::At(0.0), 0.0));
@@ -334,7 +334,9 @@ fn cells_of<'a>(
     }
 }
 
-fn representative(lo: f64, hi: f64) -> f64 {
+/// A point inside the open range `(lo, hi)` that stands for it: the midpoint, or one unit in
+/// from the finite bound of a half-infinite range, or 0 for the whole line.
+pub fn cell_point(lo: f64, hi: f64) -> f64 {
     match (lo.is_finite(), hi.is_finite()) {
         (true, true) => lo + (hi - lo) / 2.0,
         (true, false) => lo + 1.0,

@@ -215,7 +215,7 @@ fn compare_rows(a: &Model, ra: &Relation, b: &Model, rb: &Relation, d: &mut Mode
                 marks.dedup();
                 marks
                     .windows(2)
-                    .map(|w| midpoint(w[0], w[1]))
+                    .map(|w| qcm_algebra::cell_point(w[0], w[1]))
                     .collect::<Vec<f64>>()
             }
         };
@@ -289,14 +289,5 @@ fn compare_rows(a: &Model, ra: &Relation, b: &Model, rb: &Relation, d: &mut Mode
                 ));
             }
         }
-    }
-}
-
-fn midpoint(lo: f64, hi: f64) -> f64 {
-    match (lo.is_finite(), hi.is_finite()) {
-        (true, true) => lo + (hi - lo) / 2.0,
-        (true, false) => lo + 1.0,
-        (false, true) => hi - 1.0,
-        (false, false) => 0.0,
     }
 }
