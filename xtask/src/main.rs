@@ -70,6 +70,20 @@ enum Command {
         #[arg(long, default_value_t = 3)]
         min_support: u32,
     },
+    /// For each policy, explore, learn at checkpoints, and run the scenario with each learned model.
+    LearningCurve {
+        /// The scenario whose task the learned models must complete.
+        scenario: PathBuf,
+        /// Policies, comma separated.
+        #[arg(long, default_value = "babble,guided,curious", value_delimiter = ',')]
+        policies: Vec<qcm_scenario::Policy>,
+        /// Exploration steps at which to learn, comma separated.
+        #[arg(long, default_value = "2000,5000,10000,20000", value_delimiter = ',')]
+        checkpoints: Vec<u64>,
+        /// Seed of every random choice.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+    },
     /// Print the structural difference between two models.
     DiffModel {
         /// The reference model.
@@ -118,6 +132,12 @@ fn main() -> ExitCode {
             };
             done(learn(&trace, schema, &out, options))
         }
+        Command::LearningCurve {
+            scenario,
+            policies,
+            checkpoints,
+            seed,
+        } => done(curve(&scenario, &policies, &checkpoints, seed)),
         Command::DiffModel { a, b } => done(
             qcm_scenario::diff_files(&a, &b)
                 .map(|d| print!("{d}"))
@@ -185,6 +205,22 @@ fn learn(
         &format!("{header}{}", qcm_scenario::model_ron(&learned.spec)),
         "model",
     )
+}
+
+fn curve(
+    path: &Path,
+    policies: &[qcm_scenario::Policy],
+    checkpoints: &[u64],
+    seed: u64,
+) -> Result<(), BadInput> {
+    let scenario = qcm_scenario::Scenario::load(path).map_err(|e| BadInput(e.into()))?;
+    let bar = indicatif::ProgressBar::new((policies.len() * checkpoints.len()) as u64);
+    let points =
+        qcm_scenario::learning_curve(&scenario, policies, checkpoints, seed, &mut |_| bar.inc(1))
+            .map_err(|e| BadInput(e.into()))?;
+    bar.finish_and_clear();
+    print!("{}", qcm_scenario::curve_table(&points));
+    Ok(())
 }
 
 fn write(file: &Path, text: &str, what: &str) -> Result<(), BadInput> {

@@ -14,6 +14,7 @@
 
 mod bound;
 mod curious;
+mod curve;
 mod error;
 mod explore;
 mod file;
@@ -23,6 +24,7 @@ mod run;
 mod svg;
 
 pub use bound::{Reference, pick_and_place_reference};
+pub use curve::{CurvePoint, curve_table, learning_curve};
 pub use error::ScenarioError;
 pub use explore::{Exploration, ExploreOptions, Policy, explore, schema_of};
 pub use file::{ControlSpec, GoalSpec, ScenarioFile, ScenarioSpec};

@@ -48,6 +48,27 @@ impl Scenario {
         })?;
         let model = qcm_model::load_str(&model_source, &model_path)?;
         let model_spec = qcm_model::parse_spec(&model_source, &model_path)?;
+        Scenario::bind(file, model_path, &model_source, model, model_spec)
+    }
+
+    /// The same scenario with another model (a learned one, say): the goal and the control
+    /// action are bound again by name.
+    pub fn with_model(
+        &self,
+        model: Model,
+        spec: qcm_model::spec::ModelSpec,
+    ) -> Result<Scenario, ScenarioError> {
+        Scenario::bind(self.file.clone(), self.model_path.clone(), "", model, spec)
+    }
+
+    /// Checks a model against the scenario's goal, control action and the simulator's observations.
+    fn bind(
+        file: ScenarioFile,
+        model_path: PathBuf,
+        model_source: &str,
+        model: Model,
+        model_spec: qcm_model::spec::ModelSpec,
+    ) -> Result<Scenario, ScenarioError> {
         let spec = &file.spec;
         let at = |text: &str| file.position_of(text);
         let invalid_field = |field: &str, message: &str| {
@@ -134,7 +155,7 @@ impl Scenario {
                 .chain(name.rsplit('_'))
                 .find_map(|part| model_source.find(&format!("\"{part}\"")))
                 .unwrap_or(0);
-            let (line, column) = line_col(&model_source, offset);
+            let (line, column) = line_col(model_source, offset);
             return Err(ScenarioError::Unobserved {
                 file: model_path.clone(),
                 line,
