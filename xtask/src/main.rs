@@ -140,10 +140,16 @@ fn main() -> ExitCode {
         } => done(curve(&scenario, &policies, &checkpoints, seed)),
         Command::DiffModel { a, b } => done(
             qcm_scenario::diff_files(&a, &b)
-                .map(|d| print!("{d}"))
+                .map(|d| say(&d.to_string()))
                 .map_err(|e| BadInput(e.into())),
         ),
     }
+}
+
+/// Prints to standard output; a closed pipe (`| head`) is not an error worth a panic.
+fn say(text: &str) {
+    use std::io::Write;
+    let _ = std::io::stdout().lock().write_all(text.as_bytes());
 }
 
 fn bad(e: anyhow::Error) -> ExitCode {
@@ -198,7 +204,7 @@ fn learn(
     refuse_inputs(out, &[trace.to_path_buf(), schema.clone()]).map_err(BadInput)?;
     let learned =
         qcm_scenario::learn_files(trace, &schema, &options).map_err(|e| BadInput(e.into()))?;
-    print!("{}", qcm_scenario::learn_report(&learned));
+    say(&qcm_scenario::learn_report(&learned));
     let header = format!("// Learned by `cargo xtask learn {}`.\n", trace.display());
     write(
         out,
@@ -219,7 +225,7 @@ fn curve(
         qcm_scenario::learning_curve(&scenario, policies, checkpoints, seed, &mut |_| bar.inc(1))
             .map_err(|e| BadInput(e.into()))?;
     bar.finish_and_clear();
-    print!("{}", qcm_scenario::curve_table(&points));
+    say(&qcm_scenario::curve_table(&points));
     Ok(())
 }
 
@@ -227,7 +233,7 @@ fn write(file: &Path, text: &str, what: &str) -> Result<(), BadInput> {
     std::fs::write(file, text)
         .with_context(|| format!("cannot write the {what} to {}", file.display()))
         .map_err(BadInput)?;
-    println!("wrote the {what} to {}", file.display());
+    say(&format!("wrote the {what} to {}\n", file.display()));
     Ok(())
 }
 
@@ -243,7 +249,7 @@ fn run(
         refuse_inputs(out, &inputs).map_err(BadInput)?;
     }
     let run = qcm_scenario::run(&scenario).map_err(|e| BadInput(e.into()))?;
-    print!("{}", qcm_scenario::summary(&run.report));
+    say(&qcm_scenario::summary(&run.report));
     let outputs = [
         (report, qcm_scenario::report_ron(&run.report), "report"),
         (svg, qcm_scenario::svg(&run), "drawing"),

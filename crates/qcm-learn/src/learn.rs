@@ -104,9 +104,20 @@ pub fn learn(
         noise: options.noise,
         min_support: options.min_support,
         max_depth: options.max_depth,
+        events: false,
     };
     for target in 0..data.observed.len() {
-        let tree = grow(&data, target, &contexts, &root, tree_options);
+        let events = model.var(data.observed[target]).kind == VarKind::Discrete;
+        let tree = grow(
+            &data,
+            target,
+            &contexts,
+            &root,
+            TreeOptions {
+                events,
+                ..tree_options
+            },
+        );
         let (relation, report) = relation(&model, &data, target, &tree, options.noise);
         relations.push(relation);
         reports.push(report);

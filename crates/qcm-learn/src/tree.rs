@@ -55,6 +55,9 @@ pub struct TreeOptions {
     pub min_support: u32,
     /// Deepest split.
     pub max_depth: usize,
+    /// Whether the target is an event (a discrete variable's change): rare signs there are
+    /// structure, not noise, so the noise share does not stop splitting.
+    pub events: bool,
 }
 
 /// The leaves and landmarks learned for one target.
@@ -201,6 +204,15 @@ impl Grower<'_> {
     /// condition of that box at a time); otherwise the boundary that lowers the loss most
     /// (pruning undoes it if the subtree does not pay off).
     fn best_split(&self, counts: &[[u32; 3]], loss: u32, sorted: &[Vec<u32>]) -> Option<Best> {
+        // Within the tolerated share of contradicting samples, a rule holds: for a quantity's
+        // change, what stays is noise or a border effect. An event (a discrete variable's change)
+        // is rare by nature, so there `min_support` samples suffice.
+        if !self.options.events {
+            let n: u32 = counts.iter().flatten().sum();
+            if f64::from(loss) <= self.options.noise * f64::from(n) {
+                return None;
+            }
+        }
         self.peel(counts, sorted)
             .or_else(|| self.loss_split(counts, loss, sorted).map(|(_, b)| b))
     }

@@ -455,12 +455,29 @@ impl<'m> Planner<'m> {
             return;
         }
         // getContext: the region that yields the sign with the fewest conditions still to meet.
-        let best = relation
-            .regions
-            .iter()
-            .enumerate()
-            .filter(|(_, r)| r.table.can_yield(sign))
-            .min_by_key(|(_, r)| r.when.unmet(|k| value(*k)).len());
+        // A region that needs the changing variable itself elsewhere first cannot be entered
+        // by changing it (that is the change sought): it is taken only when nothing else can.
+        let changing = match self.model.var(last).kind {
+            VarKind::Change { of } => Some(of),
+            _ => None,
+        };
+        let needs_itself = |r: &qcm_model::Region| {
+            r.when
+                .unmet(|k| value(*k))
+                .iter()
+                .any(|(k, _)| Some(*k) == changing)
+        };
+        let yielding = || {
+            relation
+                .regions
+                .iter()
+                .enumerate()
+                .filter(|(_, r)| r.table.can_yield(sign))
+        };
+        let best = yielding()
+            .filter(|(_, r)| !needs_itself(r))
+            .min_by_key(|(_, r)| r.when.unmet(|k| value(*k)).len())
+            .or_else(|| yielding().min_by_key(|(_, r)| r.when.unmet(|k| value(*k)).len()));
         let Some((region_idx, region)) = best else {
             let only_otherwise = relation
                 .otherwise
