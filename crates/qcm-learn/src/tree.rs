@@ -204,14 +204,15 @@ impl Grower<'_> {
     /// condition of that box at a time); otherwise the boundary that lowers the loss most
     /// (pruning undoes it if the subtree does not pay off).
     fn best_split(&self, counts: &[[u32; 3]], loss: u32, sorted: &[Vec<u32>]) -> Option<Best> {
-        // Within the tolerated share of contradicting samples, a rule holds: for a quantity's
-        // change, what stays is noise or a border effect. An event (a discrete variable's change)
-        // is rare by nature, so there `min_support` samples suffice.
-        if !self.options.events {
-            let n: u32 = counts.iter().flatten().sum();
-            if f64::from(loss) <= self.options.noise * f64::from(n) {
-                return None;
-            }
+        // When every row holds within the tolerated share of contradicting samples, a rule holds:
+        // for a quantity's change, what stays is noise or a border effect. An event (a discrete
+        // variable's change) is rare by nature, so there `min_support` samples suffice.
+        if !self.options.events
+            && counts
+                .iter()
+                .all(|c| row_output(c, self.options.noise).is_none_or(|o| o.single().is_some()))
+        {
+            return None;
         }
         self.peel(counts, sorted)
             .or_else(|| self.loss_split(counts, loss, sorted).map(|(_, b)| b))

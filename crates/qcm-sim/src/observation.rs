@@ -29,11 +29,14 @@ pub struct Observation {
     pub red_pressed: f64,
     /// 1.0 while the wall stands.
     pub wall_there: f64,
+    /// 1.0 while the robot's front bumper touches the wall or the arena's edge: a step forward
+    /// from here would be stopped.
+    pub bumper: f64,
 }
 
 impl Observation {
     /// The names of the observed variables, in the order [`Observation::iter`] yields them.
-    pub const NAMES: [&'static str; 10] = [
+    pub const NAMES: [&'static str; 11] = [
         "dist_red",
         "or_red",
         "dist_obj",
@@ -44,10 +47,11 @@ impl Observation {
         "holding",
         "red_pressed",
         "wall_there",
+        "bumper",
     ];
 
     /// The values in the order of [`Observation::NAMES`].
-    pub fn values(&self) -> [f64; 10] {
+    pub fn values(&self) -> [f64; 11] {
         [
             self.dist_red,
             self.or_red,
@@ -59,6 +63,7 @@ impl Observation {
             self.holding,
             self.red_pressed,
             self.wall_there,
+            self.bumper,
         ]
     }
 

@@ -137,7 +137,15 @@ impl World {
             holding: flag(self.holding),
             red_pressed: flag(self.button_pressed),
             wall_there: flag(self.wall_there),
+            bumper: flag(self.bumped()),
         }
+    }
+
+    /// Whether a full-speed step straight ahead from here would be stopped.
+    fn bumped(&self) -> bool {
+        let p = self.params;
+        let ahead = self.robot + unit_from_deg(self.heading_deg) * (p.forward_speed_m_s * p.dt_s);
+        !self.fits(self.robot, ahead, p.robot_radius_m)
     }
 
     /// Number of steps taken since [`World::new`].

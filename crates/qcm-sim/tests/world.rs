@@ -551,3 +551,14 @@ fn params_and_layout_read_from_ron_with_defaults_and_no_unknown_fields() {
     assert_eq!(read, layout());
     assert!(ron::from_str::<Layout>("(robot: (0.5, 1.0), heading_deg: 0.0)").is_err());
 }
+
+#[test]
+fn the_bumper_touches_when_the_wall_stops_the_next_step_ahead() {
+    let mut w = world(layout());
+    assert_eq!(w.observe().bumper, 0.0);
+    run(&mut w, WheelCommand::FORWARD, 600);
+    assert_eq!(w.observe().bumper, 1.0, "driven up against the wall");
+    // Turned away from the wall, the way ahead is free again.
+    run(&mut w, WheelCommand::TURN_LEFT, 120);
+    assert_eq!(w.observe().bumper, 0.0);
+}
