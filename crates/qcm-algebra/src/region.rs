@@ -180,14 +180,16 @@ pub enum PartitionProblem<K> {
         /// The cell, one value per context variable.
         cell: Vec<(K, CellValue)>,
     },
-    /// The context space has more cells than the check enumerates.
-    TooManyCells {
-        /// The number of cells.
-        n_cells: usize,
+    /// Cells that no region covers, in a space too large to name them one by one.
+    Uncovered {
+        /// How many cells are uncovered.
+        n_cells: u128,
+        /// How many cells the space has.
+        of: u128,
     },
 }
 
-/// The most cells [`check_partition`] enumerates.
+/// The most cells [`check_partition`] enumerates one by one; beyond that it counts per region.
 pub const MAX_CELLS: usize = 1 << 16;
 
 /// Checks that `regions` cover the space of their context variables exactly once.
@@ -227,11 +229,7 @@ pub fn check_partition<K: Clone + PartialEq>(
         .try_fold(1usize, usize::checked_mul);
     match n_cells {
         Some(n) if n <= MAX_CELLS => {}
-        other => {
-            return vec![PartitionProblem::TooManyCells {
-                n_cells: other.unwrap_or(usize::MAX),
-            }];
-        }
+        _ => return check_by_counting(regions, &vars, &axes),
     }
     let mut problems = Vec::new();
     let mut cursor = vec![0usize; axes.len()];
@@ -276,6 +274,65 @@ pub fn check_partition<K: Clone + PartialEq>(
             cursor[axis] = 0;
         }
     }
+}
+
+/// The check for a large space: regions are boxes on the cell grid, so two overlap exactly when
+/// their admitted cells meet on every axis, and non-overlapping regions cover the space exactly
+/// when their cell counts add up to the grid's.
+fn check_by_counting<K: Clone + PartialEq>(
+    regions: &[OperatingRegion<K>],
+    vars: &[K],
+    axes: &[Vec<(CellValue, f64)>],
+) -> Vec<PartitionProblem<K>> {
+    let admitted: Vec<Vec<Vec<bool>>> = regions
+        .iter()
+        .map(|r| {
+            vars.iter()
+                .zip(axes)
+                .map(|(k, axis)| {
+                    axis.iter()
+                        .map(|(_, x)| conditions_on(r, k).all(|c| c.holds(*x)))
+                        .collect()
+                })
+                .collect()
+        })
+        .collect();
+    let mut problems = Vec::new();
+    for a in 0..regions.len() {
+        for b in a + 1..regions.len() {
+            let common: Option<Vec<usize>> = (0..vars.len())
+                .map(|i| (0..axes[i].len()).find(|&c| admitted[a][i][c] && admitted[b][i][c]))
+                .collect();
+            if let Some(common) = common {
+                let cell = vars
+                    .iter()
+                    .cloned()
+                    .zip(common.iter().enumerate().map(|(i, &c)| axes[i][c].0))
+                    .collect();
+                problems.push(PartitionProblem::Overlap {
+                    first: a,
+                    second: b,
+                    cell,
+                });
+            }
+        }
+    }
+    if problems.is_empty() {
+        let count = |r: &Vec<Vec<bool>>| {
+            r.iter()
+                .map(|axis| axis.iter().filter(|x| **x).count() as u128)
+                .product::<u128>()
+        };
+        let covered: u128 = admitted.iter().map(count).sum();
+        let of: u128 = axes.iter().map(|a| a.len() as u128).product();
+        if covered < of {
+            problems.push(PartitionProblem::Uncovered {
+                n_cells: of - covered,
+                of,
+            });
+        }
+    }
+    problems
 }
 
 fn conditions_on<'a, K: PartialEq>(

@@ -172,15 +172,17 @@ pub enum ModelErrorKind {
         /// The cell both cover, rendered.
         cell: String,
     },
-    /// Too many context cells to check.
+    /// Parts of a large context space that no operating region covers.
     #[error(
-        "relation `{relation}` has {n_cells} context cells, more than the partition check enumerates"
+        "operating regions of `{relation}` leave {n_cells} of {of} context cells uncovered (add regions or an `otherwise` table)"
     )]
-    TooManyCells {
+    Uncovered {
         /// The relation's target.
         relation: String,
-        /// The number of cells.
-        n_cells: usize,
+        /// Cells uncovered.
+        n_cells: u128,
+        /// Cells in all.
+        of: u128,
     },
     /// Instantaneous relations that depend on each other in a loop.
     #[error("instantaneous relations form a cycle: {path}")]

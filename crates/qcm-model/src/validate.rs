@@ -849,10 +849,12 @@ impl Builder {
                     },
                     site.with(Detail::Region(second)),
                 )),
-                PartitionProblem::TooManyCells { n_cells } => found.push((
-                    ModelErrorKind::TooManyCells {
+                PartitionProblem::Uncovered { .. } if relation.otherwise.is_some() => {}
+                PartitionProblem::Uncovered { n_cells, of } => found.push((
+                    ModelErrorKind::Uncovered {
                         relation: name.to_owned(),
                         n_cells,
+                        of,
                     },
                     site.clone(),
                 )),
