@@ -478,6 +478,45 @@ mod tests {
     }
 
     #[test]
+    fn large_spaces_are_checked_by_counting_cells() {
+        // Ten slabs of variable 0; slab c is cut into ten pieces along variable 1 + c % 4.
+        // Every variable then has ten cells: 10^5 cells, more than are enumerated one by one.
+        let mut regions: Vec<OperatingRegion<usize>> = Vec::new();
+        for c in 0..10 {
+            for piece in 0..10 {
+                let (lo, hi) = (piece as f64, piece as f64 + 1.0);
+                regions.push(OperatingRegion {
+                    conditions: vec![
+                        (0, range(c as f64, c as f64 + 1.0)),
+                        (1 + c % 4, range(lo, hi)),
+                    ],
+                });
+            }
+        }
+        let domain = |_: &usize| Domain::Continuous(Interval::new(0.0, 10.0).unwrap());
+        assert!(check_partition(&regions, domain).is_empty());
+        let mut missing = regions.clone();
+        missing.remove(17);
+        assert_eq!(
+            check_partition(&missing, domain),
+            vec![PartitionProblem::Uncovered {
+                n_cells: 1000,
+                of: 100_000
+            }]
+        );
+        let mut doubled = regions.clone();
+        doubled.push(regions[42].clone());
+        assert!(matches!(
+            check_partition(&doubled, domain).as_slice(),
+            [PartitionProblem::Overlap {
+                first: 42,
+                second: 100,
+                ..
+            }]
+        ));
+    }
+
+    #[test]
     fn interval_rejects_bad_bounds() {
         assert_eq!(
             Interval::new(2.0, 1.0),
