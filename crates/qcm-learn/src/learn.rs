@@ -22,6 +22,10 @@ pub struct LearnOptions {
     /// Share of contradicting samples a truth-table row tolerates before it is written as
     /// ambiguous (default 0.05).
     pub noise: f64,
+    /// Share of contradicting samples a row of an event (a discrete variable's change)
+    /// tolerates (default 0.25): events hang on state nobody observes (a sensor that must be
+    /// cleared before it fires again), so they are less pure than motion.
+    pub event_noise: f64,
     /// A context split must fix at least this many samples (default 3).
     pub min_support: u32,
     /// Deepest context split (default 8).
@@ -33,6 +37,7 @@ impl Default for LearnOptions {
         LearnOptions {
             deadband: 1e-6,
             noise: 0.05,
+            event_noise: 0.25,
             min_support: 3,
             max_depth: 8,
         }
@@ -108,6 +113,11 @@ pub fn learn(
     };
     for target in 0..data.observed.len() {
         let events = model.var(data.observed[target]).kind == VarKind::Discrete;
+        let noise = if events {
+            options.event_noise
+        } else {
+            options.noise
+        };
         let tree = grow(
             &data,
             target,
@@ -115,10 +125,11 @@ pub fn learn(
             &root,
             TreeOptions {
                 events,
+                noise,
                 ..tree_options
             },
         );
-        let (relation, report) = relation(&model, &data, target, &tree, options.noise);
+        let (relation, report) = relation(&model, &data, target, &tree, noise);
         relations.push(relation);
         reports.push(report);
     }
@@ -139,21 +150,27 @@ pub fn learn(
 }
 
 /// Whether action `a` (index into the tuple) changes any leaf's output, ignoring unseen rows.
-fn action_matters(data: &Samples, leaves: &[Leaf], a: usize, noise: f64) -> bool {
+/// An action is dropped from the parents only when, in every leaf, the rows that differ only in
+/// it read the same. A row never observed beside one that was keeps the action: nothing says
+/// it does not matter there.
+fn action_matters(data: &Samples, leaves: &[Leaf], a: usize, domain: SignSet, noise: f64) -> bool {
     let n_actions = data.actions.len();
     let stride = 3u32.pow((n_actions - 1 - a) as u32);
     leaves.iter().any(|leaf| {
         (0..data.n_tuples() as u32).any(|t| {
             let digit = (t / stride) % 3;
-            let outputs: Vec<SignSet> = (0..3)
-                .filter_map(|d| {
+            let outputs: Vec<Option<SignSet>> = (0..3u32)
+                .filter(|d| domain.contains(Sign::ALL[*d as usize]))
+                .map(|d| {
                     row_output(
                         &leaf.counts[(t - digit * stride + d * stride) as usize],
                         noise,
                     )
                 })
                 .collect();
-            outputs.windows(2).any(|w| w[0] != w[1])
+            let seen: Vec<SignSet> = outputs.iter().flatten().copied().collect();
+            seen.windows(2).any(|w| w[0] != w[1])
+                || (!seen.is_empty() && seen.len() < outputs.len())
         })
     })
 }
@@ -167,7 +184,15 @@ fn relation(
 ) -> (RelationSpec, RelationReport) {
     let name = |j: usize| model.name(data.observed[j]).to_owned();
     let kept: Vec<usize> = (0..data.actions.len())
-        .filter(|a| action_matters(data, &tree.leaves, *a, noise))
+        .filter(|a| {
+            action_matters(
+                data,
+                &tree.leaves,
+                *a,
+                model.signs_of(data.actions[*a]),
+                noise,
+            )
+        })
         .collect();
     let parents: Vec<String> = kept
         .iter()

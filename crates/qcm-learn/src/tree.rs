@@ -282,7 +282,7 @@ impl Grower<'_> {
 
     /// A peel: a boundary that keeps every sample of a rare behaviour (a minority sign of one
     /// action tuple, seen at least `min_support` times) on one side and moves at least
-    /// `min_support` samples of that tuple to the other. Repeated peels close a box around where
+    /// `min_support` samples of that tuple to the other (one sample, around an event). Repeated peels close a box around where
     /// the rare behaviour happens, even when no single split lowers the loss yet (the behaviour
     /// needs several conditions at once, such as an object that is both near and ahead).
     ///
@@ -294,6 +294,13 @@ impl Grower<'_> {
     /// variable*: the nearest sample that behaves differently in the same context.
     fn peel(&self, counts: &[[u32; 3]], sorted: &[Vec<u32>]) -> Option<Best> {
         let mut best: Option<(u32, Best)> = None;
+        // Around an event every sample that behaves otherwise is evidence of the box's border;
+        // for a quantity's change, a cut must move `min_support` of them.
+        let min_cut = if self.options.events {
+            1
+        } else {
+            self.options.min_support
+        };
         let n_axes = sorted.len();
         for (t, c) in counts.iter().enumerate() {
             let majority = (0..3)
@@ -380,7 +387,7 @@ impl Grower<'_> {
                             (near_above - hi) / 2.0,
                         ),
                     ] {
-                        if n >= self.options.min_support
+                        if n >= min_cut
                             && value.is_finite()
                             && best.as_ref().is_none_or(|(m, _)| n > *m)
                         {
