@@ -83,11 +83,7 @@ pub fn learn(
     trace: &Trace,
     options: &LearnOptions,
 ) -> Result<Learned, LearnError> {
-    let mut skeleton = schema.clone();
-    skeleton.relations.clear();
-    for template in &mut skeleton.templates {
-        template.relations.clear();
-    }
+    let mut skeleton = schema.without_relations();
     let model = Model::from_spec(&skeleton).map_err(LearnError::Schema)?;
     let data = samples(&model, trace, options.deadband)?;
     let mut relations = Vec::new();

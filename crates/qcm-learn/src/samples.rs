@@ -2,7 +2,7 @@
 //! change of every observed variable to the next step.
 
 use qcm_algebra::Sign;
-use qcm_model::{Model, VarId, VarKind};
+use qcm_model::{Model, VarId, VarKind, wrap_deg};
 
 use crate::LearnError;
 use crate::trace::Trace;
@@ -95,7 +95,7 @@ pub fn samples(model: &Model, trace: &Trace, deadband: f64) -> Result<Samples, L
                 let var = model.var(id);
                 let mut delta = next[c] - now[c];
                 if var.angle {
-                    delta = wrap(delta);
+                    delta = wrap_deg(delta);
                 }
                 let band = if var.kind == VarKind::Discrete {
                     0.5
@@ -108,9 +108,4 @@ pub fn samples(model: &Model, trace: &Trace, deadband: f64) -> Result<Samples, L
         }
     }
     Ok(out)
-}
-
-fn wrap(x: f64) -> f64 {
-    let r = x.rem_euclid(360.0);
-    if r > 180.0 { r - 360.0 } else { r }
 }

@@ -106,8 +106,17 @@ pub fn grow(
         landmarks: Vec::new(),
         goes_left: vec![false; samples.len()],
     };
-    let all: Vec<u32> = (0..samples.len() as u32).collect();
-    grower.node(&all, sorted, Vec::new(), 0);
+    if sorted.is_empty() {
+        // Nothing to split on: one region over all samples.
+        let all: Vec<u32> = (0..samples.len() as u32).collect();
+        let counts = grower.counts(&all);
+        grower.leaves.push(Leaf {
+            bounds: Vec::new(),
+            counts,
+        });
+    } else {
+        grower.node(sorted, Vec::new(), 0);
+    }
     Tree {
         leaves: grower.leaves,
         landmarks: grower.landmarks,
@@ -140,15 +149,10 @@ impl Grower<'_> {
         counts
     }
 
-    /// Grows the subtree of a node; returns the loss of its leaves (samples misclassified).
-    fn node(
-        &mut self,
-        members: &[u32],
-        sorted: Vec<Vec<u32>>,
-        bounds: Vec<(usize, Bound)>,
-        depth: usize,
-    ) -> u32 {
-        let counts = self.counts(members);
+    /// Grows the subtree of a node, given its samples sorted by each context variable (at least
+    /// one); returns the loss of its leaves (samples misclassified).
+    fn node(&mut self, sorted: Vec<Vec<u32>>, bounds: Vec<(usize, Bound)>, depth: usize) -> u32 {
+        let counts = self.counts(&sorted[0]);
         let loss: u32 = counts.iter().map(loss_of).sum();
         let best = if loss == 0 || depth >= self.options.max_depth {
             None
@@ -161,11 +165,9 @@ impl Grower<'_> {
         };
         let var = self.contexts[best.axis];
         let values = &self.samples.context[var];
-        for &i in members {
+        for &i in &sorted[0] {
             self.goes_left[i as usize] = values[i as usize] < best.value;
         }
-        let (left_members, right_members): (Vec<u32>, Vec<u32>) =
-            members.iter().partition(|&&i| self.goes_left[i as usize]);
         let mut left_sorted = Vec::with_capacity(sorted.len());
         let mut right_sorted = Vec::with_capacity(sorted.len());
         for list in sorted {
@@ -181,8 +183,8 @@ impl Grower<'_> {
             error: best.error,
         });
         let (left_bounds, right_bounds) = split_bounds(&bounds, self.root, var, best.value);
-        let subtree_loss = self.node(&left_members, left_sorted, left_bounds, depth + 1)
-            + self.node(&right_members, right_sorted, right_bounds, depth + 1);
+        let subtree_loss = self.node(left_sorted, left_bounds, depth + 1)
+            + self.node(right_sorted, right_bounds, depth + 1);
         // Pruning: a subtree that fixes fewer than `min_support` samples is noise, not context;
         // two leaves that say the same thing are one region (fewest regions).
         let same_leaves = self.leaves.len() == n_leaves + 2 && {
@@ -215,17 +217,13 @@ impl Grower<'_> {
             return None;
         }
         self.peel(counts, sorted)
-            .or_else(|| self.loss_split(counts, loss, sorted).map(|(_, b)| b))
+            .or_else(|| self.loss_split(counts, loss, sorted))
     }
 
-    /// The boundary with the lowest loss over every context variable, with its gain, widened to
-    /// the plateau of equally good boundaries around it.
-    fn loss_split(
-        &self,
-        counts: &[[u32; 3]],
-        loss: u32,
-        sorted: &[Vec<u32>],
-    ) -> Option<(u32, Best)> {
+    /// The boundary with the lowest loss over every context variable, widened to the plateau
+    /// of equally good boundaries around it.
+    fn loss_split(&self, counts: &[[u32; 3]], loss: u32, sorted: &[Vec<u32>]) -> Option<Best> {
+        // The best boundary so far, with the samples it fixes.
         let mut best: Option<(u32, Best)> = None;
         for (axis, list) in sorted.iter().enumerate() {
             let values = &self.samples.context[self.contexts[axis]];
@@ -277,7 +275,7 @@ impl Grower<'_> {
                 },
             ));
         }
-        best
+        best.map(|(_, b)| b)
     }
 
     /// A peel: a boundary that keeps every sample of a rare behaviour (a minority sign of one

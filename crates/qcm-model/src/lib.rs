@@ -47,6 +47,6 @@ mod validate;
 
 pub use diff::{LandmarkMatch, ModelDiff, diff};
 pub use error::{Location, ModelError, ModelErrorKind, ModelErrors};
-pub use load::{load_file, load_str, parse_spec};
-pub use model::{Model, Region, RegionIdx, RelId, Relation, VarId, VarKind, Variable};
+pub use load::{line_col, load_file, load_str, parse_spec};
+pub use model::{Model, Region, RegionIdx, RelId, Relation, VarId, VarKind, Variable, wrap_deg};
 pub use validate::UNKNOWN;

@@ -96,7 +96,8 @@ fn locate(source: &str, file: &Path, site: &Site) -> Location {
     }
 }
 
-fn line_col(source: &str, offset: usize) -> (usize, usize) {
+/// Line and column (1-based, columns in characters) of a byte offset in a text.
+pub fn line_col(source: &str, offset: usize) -> (usize, usize) {
     let before = &source[..offset.min(source.len())];
     let line = before.matches('\n').count() + 1;
     let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;

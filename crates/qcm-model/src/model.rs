@@ -4,6 +4,13 @@ use std::collections::BTreeMap;
 
 use qcm_algebra::{Domain, OperatingRegion, Sign, SignSet, TruthTable};
 
+/// An angle in degrees wrapped into (-180, 180]: the difference of two values of an `angle`
+/// variable, taken the short way round.
+pub fn wrap_deg(x: f64) -> f64 {
+    let r = x.rem_euclid(360.0);
+    if r > 180.0 { r - 360.0 } else { r }
+}
+
 /// Index of a variable in its [`Model`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash)]
 pub struct VarId(pub(crate) usize);

@@ -36,6 +36,19 @@ pub struct ModelSpec {
     pub instances: Vec<InstanceSpec>,
 }
 
+impl ModelSpec {
+    /// The model's variables without its relations (top-level and in templates): what a
+    /// learner is told about a world, or a trace's schema.
+    pub fn without_relations(&self) -> ModelSpec {
+        let mut skeleton = self.clone();
+        skeleton.relations.clear();
+        for template in &mut skeleton.templates {
+            template.relations.clear();
+        }
+        skeleton
+    }
+}
+
 /// An action variable.
 #[derive(Debug, Clone, Default, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]

@@ -189,6 +189,25 @@ impl Variable {
     }
 }
 
+/// Items written at the top level of the file, each with its site and no template instance.
+fn top_level<T: Clone>(
+    items: &[T],
+    occ: &mut Occurrences,
+    section: &'static str,
+    field: &'static str,
+    key: impl Fn(&T) -> &String,
+) -> Vec<Sited<T>> {
+    items
+        .iter()
+        .map(|item| Sited {
+            site: occ.site(section, field, key(item)),
+            item: item.clone(),
+            raw: item.clone(),
+            instance: None,
+        })
+        .collect()
+}
+
 /// Expands templates into flat lists of states, discretes and relations, each with its site.
 #[allow(clippy::type_complexity)]
 fn expand(
@@ -200,36 +219,9 @@ fn expand(
     Vec<Sited<DiscreteSpec>>,
     Vec<Sited<RelationSpec>>,
 ) {
-    let mut states: Vec<Sited<StateSpec>> = spec
-        .states
-        .iter()
-        .map(|s| Sited {
-            site: occ.site("states", "name", &s.name),
-            item: s.clone(),
-            raw: s.clone(),
-            instance: None,
-        })
-        .collect();
-    let mut discretes: Vec<Sited<DiscreteSpec>> = spec
-        .discretes
-        .iter()
-        .map(|d| Sited {
-            site: occ.site("discretes", "name", &d.name),
-            item: d.clone(),
-            raw: d.clone(),
-            instance: None,
-        })
-        .collect();
-    let mut relations: Vec<Sited<RelationSpec>> = spec
-        .relations
-        .iter()
-        .map(|r| Sited {
-            site: occ.site("relations", "target", &r.target),
-            item: r.clone(),
-            raw: r.clone(),
-            instance: None,
-        })
-        .collect();
+    let mut states = top_level(&spec.states, occ, "states", "name", |s| &s.name);
+    let mut discretes = top_level(&spec.discretes, occ, "discretes", "name", |d| &d.name);
+    let mut relations = top_level(&spec.relations, occ, "relations", "target", |r| &r.target);
 
     // Sites of template items are counted once per template, not once per instance.
     let mut template_sites: BTreeMap<&str, (Vec<Site>, Vec<Site>, Vec<Site>)> = BTreeMap::new();
@@ -732,9 +724,7 @@ impl Builder {
                 ));
                 continue;
             };
-            if let Some((parent, sign)) = parents.iter().zip(&row).find(
-                |(p, s)| matches!(self.variables[p.0].domain, Domain::Signs(d) if !d.contains(**s)),
-            ) {
+            if let Some((parent, sign)) = self.outside_domain(parents, &row) {
                 self.problems.push((
                     ModelErrorKind::RowOutsideDomain {
                         relation: relation.to_owned(),
@@ -781,16 +771,7 @@ impl Builder {
         let missing: Vec<String> = table
             .missing()
             .into_iter()
-            .filter(|row| !unknown.contains(row))
-            .filter(|row| {
-                parents
-                    .iter()
-                    .zip(row)
-                    .all(|(p, s)| match self.variables[p.0].domain {
-                        Domain::Signs(d) => d.contains(*s),
-                        Domain::Continuous(_) => true,
-                    })
-            })
+            .filter(|row| !unknown.contains(row) && self.outside_domain(parents, row).is_none())
             .map(|row| format!("`{}`", Sign::format_row(&row)))
             .collect();
         if !missing.is_empty() {
@@ -803,6 +784,17 @@ impl Builder {
             ));
         }
         table
+    }
+
+    /// The first parent of a row whose sign it cannot take, with that sign.
+    fn outside_domain(&self, parents: &[VarId], row: &[Sign]) -> Option<(VarId, Sign)> {
+        parents
+            .iter()
+            .zip(row)
+            .find(
+                |(p, s)| matches!(self.variables[p.0].domain, Domain::Signs(d) if !d.contains(**s)),
+            )
+            .map(|(p, s)| (*p, *s))
     }
 
     fn check_regions(&mut self, relation: &Relation, name: &str, site: &Site) {

@@ -3,7 +3,7 @@
 use std::fmt;
 
 use qcm_algebra::{Interval, Sign};
-use qcm_model::{Model, VarId, VarKind};
+use qcm_model::{Model, VarId, wrap_deg};
 
 /// What a goal asks of its variable.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -121,10 +121,7 @@ impl Subgoal {
 
     /// Whether the variable is an action or a change, rather than an observed value.
     pub(crate) fn is_on_value(&self, model: &Model) -> bool {
-        !matches!(
-            model.var(self.var).kind,
-            VarKind::Action | VarKind::Change { .. }
-        )
+        model.var(self.var).is_observed()
     }
 }
 
@@ -155,12 +152,6 @@ pub(crate) fn remaining(target: Target, current: f64, angle: bool) -> Option<f64
             (now != sign).then(|| f64::from(sign.value() - now.value()))
         }
     }
-}
-
-/// An angle in degrees wrapped into (-180, 180].
-pub fn wrap_deg(x: f64) -> f64 {
-    let r = x.rem_euclid(360.0);
-    if r > 180.0 { r - 360.0 } else { r }
 }
 
 impl fmt::Display for Target {

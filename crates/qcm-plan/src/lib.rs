@@ -17,5 +17,6 @@ mod goal;
 mod planner;
 
 pub use explain::{explain, phrase, render_chain, render_via, why_not};
-pub use goal::{Goal, GoalError, Subgoal, Target, wrap_deg};
+pub use goal::{Goal, GoalError, Subgoal, Target};
 pub use planner::{Blocked, Link, Plan, PlanOptions, Planner, Proposal, Reason, State, Via};
+pub use qcm_model::wrap_deg;

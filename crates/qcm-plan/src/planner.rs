@@ -461,24 +461,18 @@ impl<'m> Planner<'m> {
             VarKind::Change { of } => Some(of),
             _ => None,
         };
-        let needs_itself = |r: &qcm_model::Region| {
-            r.when
-                .unmet(|k| value(*k))
-                .iter()
-                .any(|(k, _)| Some(*k) == changing)
-        };
-        let yielding = || {
-            relation
-                .regions
-                .iter()
-                .enumerate()
-                .filter(|(_, r)| r.table.can_yield(sign))
-        };
-        let best = yielding()
-            .filter(|(_, r)| !needs_itself(r))
-            .min_by_key(|(_, r)| r.when.unmet(|k| value(*k)).len())
-            .or_else(|| yielding().min_by_key(|(_, r)| r.when.unmet(|k| value(*k)).len()));
-        let Some((region_idx, region)) = best else {
+        // One pass: each yielding region's unmet conditions are computed once; the key puts
+        // regions that need the changing variable itself last, then fewest unmet first.
+        let best = relation
+            .regions
+            .iter()
+            .enumerate()
+            .filter(|(_, r)| r.table.can_yield(sign))
+            .map(|(idx, r)| (idx, r.when.unmet(|k| value(*k))))
+            .min_by_key(|(_, unmet)| {
+                (unmet.iter().any(|(k, _)| Some(*k) == changing), unmet.len())
+            });
+        let Some((region_idx, unmet)) = best else {
             let only_otherwise = relation
                 .otherwise
                 .as_ref()
@@ -500,7 +494,7 @@ impl<'m> Planner<'m> {
             });
             return;
         };
-        for (ctx, condition) in region.when.unmet(|k| value(*k)) {
+        for (ctx, condition) in unmet {
             let target = match condition {
                 Condition::InRange(range) => Target::Range(*range),
                 Condition::SignIn(signs) => Target::Sign(nearest_sign(*signs, state.get(*ctx))),

@@ -86,11 +86,7 @@ pub struct Exploration {
 
 /// The scenario's model without its relations: what a learner is told about the variables.
 pub fn schema_of(scenario: &Scenario) -> ModelSpec {
-    let mut schema = scenario.spec.clone();
-    schema.relations.clear();
-    for template in &mut schema.templates {
-        template.relations.clear();
-    }
+    let mut schema = scenario.spec.without_relations();
     schema.doc = format!(
         "variables of {} (relations removed, to be learned)",
         scenario.spec.name

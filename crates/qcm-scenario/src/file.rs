@@ -3,6 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use qcm_drive::Persistence;
+use qcm_model::line_col;
 use qcm_sim::{Layout, WorldParams};
 use serde::{Deserialize, Serialize};
 
@@ -169,12 +170,4 @@ impl ScenarioFile {
         }
         (1, 1)
     }
-}
-
-/// Line and column (1-based) of a byte offset.
-pub(crate) fn line_col(source: &str, offset: usize) -> (usize, usize) {
-    let before = &source[..offset.min(source.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
 }

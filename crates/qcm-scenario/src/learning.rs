@@ -45,13 +45,17 @@ pub fn learn_files(
         message: e.to_string(),
     })?;
     let spec = qcm_model::parse_spec(&schema_text, schema)?;
-    let mut skeleton = spec.clone();
-    skeleton.relations.clear();
-    skeleton
-        .templates
-        .iter_mut()
-        .for_each(|t| t.relations.clear());
-    let schema_model = qcm_model::load_str(&model_ron(&skeleton), schema)?;
+    // The schema's relations are ignored; only when its variables are bad do the file's own
+    // positioned errors come into it.
+    let schema_model = match Model::from_spec(&spec.without_relations()) {
+        Ok(model) => model,
+        Err(unpositioned) => {
+            return Err(qcm_model::load_str(&schema_text, schema)
+                .err()
+                .unwrap_or(unpositioned)
+                .into());
+        }
+    };
     let trace_text = std::fs::read_to_string(trace).map_err(|e| ScenarioError::Io {
         file: trace.to_path_buf(),
         message: e.to_string(),

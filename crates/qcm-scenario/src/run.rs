@@ -11,7 +11,8 @@ use qcm_sim::{Observation, SimError, WheelCommand, World};
 use serde::Serialize;
 
 use crate::error::ScenarioError;
-use crate::file::{GoalSpec, ScenarioFile, line_col};
+use crate::file::{GoalSpec, ScenarioFile};
+use qcm_model::line_col;
 
 /// A scenario ready to run: its file, its validated model and goal.
 #[derive(Debug, Clone)]
