@@ -112,5 +112,14 @@ pub fn render_via(model: &Model, link: &Link) -> String {
             relation_name(relation),
             region + 1
         ),
+        Via::Ahead {
+            relation,
+            region,
+            at,
+        } => format!(
+            "ahead: to pass {at}, context of {} region {}",
+            relation_name(relation),
+            region + 1
+        ),
     }
 }

@@ -1,7 +1,7 @@
 //! The reverse-graph traversal (the paper's Algorithms 1 and 2, as section 5.1 describes them).
 
 use qcm_algebra::{Condition, Sign, SignSet};
-use qcm_model::{Model, RegionIdx, RelId, VarId, VarKind};
+use qcm_model::{Model, RegionIdx, RelId, Relation, VarId, VarKind};
 
 use crate::goal::{Goal, Subgoal, Target, remaining};
 
@@ -35,7 +35,7 @@ impl State {
 }
 
 /// How a link of a chain was derived from the link before it.
-#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+#[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Via {
     /// The original goal state.
     Goal,
@@ -59,6 +59,17 @@ pub enum Via {
     /// Face the target before approaching it (the paper's anti-orbit rule), from the distance's
     /// declared bearing.
     AntiOrbit,
+    /// A condition of the operating region that lets the value pass a landmark on its own axis
+    /// between it and its target: where the value stands now the change has the needed sign, but
+    /// beyond `at` (other values as they are) it would not, so the way is cleared first.
+    Ahead {
+        /// The change relation.
+        relation: RelId,
+        /// The region that lets the value pass.
+        region: usize,
+        /// The landmark the value could not pass otherwise.
+        at: f64,
+    },
 }
 
 /// One link of a subgoal chain.
@@ -318,6 +329,18 @@ impl<'m> Planner<'m> {
                     });
                     return;
                 };
+                if !var.angle
+                    && self.clear_ahead(
+                        chain,
+                        subgoal.var,
+                        change,
+                        (current, current + step),
+                        state,
+                        plan,
+                    )
+                {
+                    return;
+                }
                 if self.face_first(chain, subgoal.var, change, desired, state, plan) {
                     return;
                 }
@@ -394,6 +417,148 @@ impl<'m> Planner<'m> {
         true
     }
 
+    /// Looking ahead along a value's own axis: moving from `from` to `to`, the value passes the
+    /// landmarks that its change relation places on it. When a stretch beyond one of them lies in
+    /// a region (the other values as they are now) where the change cannot have the needed sign,
+    /// the value would stop there; so the unmet conditions of a region that covers the stretch and
+    /// does yield the sign are pursued first, fewest unmet first. Returns whether it took over
+    /// the branch; when no region lets the value pass, it does not, and the value goes as far
+    /// as the model lets it.
+    fn clear_ahead(
+        &self,
+        chain: &mut Vec<Link>,
+        var: VarId,
+        change: VarId,
+        (from, to): (f64, f64),
+        state: &State,
+        plan: &mut Plan,
+    ) -> bool {
+        let (Some(rel_id), Some(relation)) = (
+            self.model.relation_id_for(change),
+            self.model.relation_for(change),
+        ) else {
+            return false;
+        };
+        let desired = Sign::of(to - from);
+        let (lo, hi) = (from.min(to), from.max(to));
+        let mut cuts: Vec<f64> = relation
+            .regions
+            .iter()
+            .flat_map(|r| &r.when.conditions)
+            .filter(|(k, _)| *k == var)
+            .filter_map(|(_, c)| match c {
+                Condition::InRange(range) => Some([range.min(), range.max()]),
+                Condition::SignIn(_) => None,
+            })
+            .flatten()
+            .filter(|x| lo < *x && *x < hi)
+            .collect();
+        cuts.sort_by(f64::total_cmp);
+        cuts.dedup();
+        if desired == Sign::Minus {
+            cuts.reverse();
+        }
+        for (i, &cut) in cuts.iter().enumerate() {
+            let at = (cut + cuts.get(i + 1).copied().unwrap_or(to)) / 2.0;
+            let value = |k: VarId| if k == var { Some(at) } else { state.get(k) };
+            let passes = relation
+                .active(value)
+                .and_then(|r| relation.table(r))
+                .is_some_and(|t| t.can_yield(desired));
+            if passes {
+                continue;
+            }
+            let best = relation
+                .regions
+                .iter()
+                .enumerate()
+                .filter(|(_, r)| r.table.can_yield(desired))
+                .map(|(idx, r)| (idx, r.when.unmet(|k| value(*k))))
+                .filter(|(_, unmet)| unmet.iter().all(|(k, _)| *k != var))
+                .min_by_key(|(_, unmet)| unmet.len());
+            let Some((region, unmet)) = best else {
+                return false;
+            };
+            let via = Via::Ahead {
+                relation: rel_id,
+                region,
+                at: cut,
+            };
+            self.pursue(chain, &unmet, via, state, plan);
+            return true;
+        }
+        false
+    }
+
+    /// How much room a row of `relation` leaves before the state leaves `region`: for each range
+    /// condition on a value whose change the model gives from the relation's parents alone, the
+    /// share of the range still ahead in the direction the row moves the value (1 where the row
+    /// does not move it or the range is open that way, 0.5 where an open range leaves no scale).
+    /// The smallest share over the conditions; 1 when no condition says.
+    ///
+    /// Two rows that both give the needed sign now can differ in how long they keep giving it:
+    /// turning toward a target swings a carried load toward it only until the load is on the
+    /// line, while driving on keeps bringing it closer.
+    fn room(&self, relation: &Relation, region: RegionIdx, row: &[Sign], state: &State) -> f64 {
+        let RegionIdx::Listed(i) = region else {
+            return 1.0;
+        };
+        let mut least: f64 = 1.0;
+        for (k, condition) in &relation.regions[i].when.conditions {
+            let (Condition::InRange(range), Some(x), Some(change)) =
+                (condition, state.get(*k), self.model.var(*k).change)
+            else {
+                continue;
+            };
+            let Some(moves) = self.model.relation_for(change).and_then(|r| {
+                let sub: Option<Vec<Sign>> = r
+                    .parents
+                    .iter()
+                    .map(|p| relation.parents.iter().position(|q| q == p).map(|j| row[j]))
+                    .collect();
+                let table = r.table(r.active(|v| state.get(v))?)?;
+                table.eval(&sub?)
+            }) else {
+                continue;
+            };
+            let width = range.max() - range.min();
+            for sign in moves.iter() {
+                let ahead = match sign {
+                    Sign::Zero => continue,
+                    Sign::Plus => range.max() - x,
+                    Sign::Minus => x - range.min(),
+                };
+                let share = if ahead.is_infinite() {
+                    1.0
+                } else if width.is_infinite() {
+                    0.5
+                } else {
+                    (ahead / width).clamp(0.0, 1.0)
+                };
+                least = least.min(share);
+            }
+        }
+        least
+    }
+
+    /// Subgoals that meet the given region conditions, in the order listed.
+    fn pursue(
+        &self,
+        chain: &mut Vec<Link>,
+        unmet: &[&(VarId, Condition)],
+        via: Via,
+        state: &State,
+        plan: &mut Plan,
+    ) {
+        for (ctx, condition) in unmet {
+            let target = match condition {
+                Condition::InRange(range) => Target::Range(*range),
+                Condition::SignIn(signs) => Target::Sign(nearest_sign(*signs, state.get(*ctx))),
+            };
+            self.follow(chain, Subgoal { var: *ctx, target }, via, state, plan);
+        }
+    }
+
     /// A desired sign on the target of a relation: Qinverse in the active region when it can give
     /// the sign, otherwise subgoals that move the state into a region that can (getContext).
     fn through_relation(&self, chain: &mut Vec<Link>, sign: Sign, state: &State, plan: &mut Plan) {
@@ -423,10 +588,21 @@ impl<'m> Planner<'m> {
             });
             return;
         };
-        let rows = relation
+        let mut rows = relation
             .table(region)
             .map(|t| t.inverse(sign))
             .unwrap_or_default();
+        if rows.len() > 1 {
+            // Rows that keep the state longest in the region where they work come first; a
+            // stable sort keeps the table's order among equals.
+            let room: Vec<f64> = rows
+                .iter()
+                .map(|row| self.room(relation, region, row, state))
+                .collect();
+            let mut order: Vec<usize> = (0..rows.len()).collect();
+            order.sort_by(|a, b| room[*b].total_cmp(&room[*a]));
+            rows = order.into_iter().map(|i| rows[i].clone()).collect();
+        }
         if !rows.is_empty() {
             // Each (parent, sign) once, however many rows ask for it.
             let mut asked: Vec<(VarId, Sign)> = Vec::new();
@@ -494,23 +670,11 @@ impl<'m> Planner<'m> {
             });
             return;
         };
-        for (ctx, condition) in unmet {
-            let target = match condition {
-                Condition::InRange(range) => Target::Range(*range),
-                Condition::SignIn(signs) => Target::Sign(nearest_sign(*signs, state.get(*ctx))),
-            };
-            let subgoal = Subgoal { var: *ctx, target };
-            self.follow(
-                chain,
-                subgoal,
-                Via::Context {
-                    relation: rel_id,
-                    region: region_idx,
-                },
-                state,
-                plan,
-            );
-        }
+        let via = Via::Context {
+            relation: rel_id,
+            region: region_idx,
+        };
+        self.pursue(chain, &unmet, via, state, plan);
     }
 }
 

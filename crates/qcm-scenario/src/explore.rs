@@ -59,7 +59,7 @@ pub struct ExploreOptions {
     pub policy: Policy,
     /// Seed of every random choice; the same seed gives the same trace (default 1).
     pub seed: u64,
-    /// Steps per episode before the world is reset (default 1200, 20 s).
+    /// Steps per episode before the world is reset (default 2400, 40 s: about one guided tour).
     pub episode_steps: u64,
 }
 
@@ -70,7 +70,7 @@ impl ExploreOptions {
             steps,
             policy,
             seed: 1,
-            episode_steps: 1200,
+            episode_steps: 2400,
         }
     }
 }
@@ -270,9 +270,9 @@ impl Chooser for Guided {
             detour(rng),
             Leg::Face("obj"),
             Leg::Approach("obj", 0.21, 600),
-            // Carrying the object against the standing wall, briefly.
+            // Carrying the object against the standing wall, until it is dropped there.
             Leg::Face("green"),
-            Leg::Approach("obj_green", 0.02, 150),
+            Leg::Approach("obj_green", 0.02, 600),
             detour(rng),
             Leg::Face("red"),
             Leg::Approach("red", 0.2, 600),

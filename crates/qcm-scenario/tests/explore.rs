@@ -15,6 +15,7 @@ fn the_same_seed_gives_the_same_trace_bytes() {
     for policy in [Policy::Babble, Policy::Guided, Policy::Curious] {
         let mut options = ExploreOptions::new(1500, policy);
         options.seed = 3;
+        options.episode_steps = 1000;
         let a = exploration_files(&explore(&scenario, &options, &mut |_| {}).expect("explores")).0;
         let b = exploration_files(&explore(&scenario, &options, &mut |_| {}).expect("explores")).0;
         assert_eq!(a, b, "{policy:?}");
