@@ -149,6 +149,28 @@ pub fn learn(
 /// An action is dropped from the parents only when, in every leaf, the rows that differ only in
 /// it read the same. A row never observed beside one that was keeps the action: nothing says
 /// it does not matter there.
+/// How often a discrete variable leaves a set of signs: of the samples where its sign is in
+/// `signs`, the share whose change takes it out.
+fn exit_rate(data: &Samples, j: usize, signs: SignSet) -> f64 {
+    let (mut inside, mut left) = (0u32, 0u32);
+    for (x, c) in data.context[j].iter().zip(&data.change[j]) {
+        let now = Sign::of(*x);
+        if !signs.contains(now) {
+            continue;
+        }
+        inside += 1;
+        let next = Sign::of(f64::from(now.value() + Sign::ALL[usize::from(*c)].value()));
+        if !signs.contains(next) {
+            left += 1;
+        }
+    }
+    if inside == 0 {
+        0.0
+    } else {
+        f64::from(left) / f64::from(inside)
+    }
+}
+
 fn action_matters(data: &Samples, leaves: &[Leaf], a: usize, domain: SignSet, noise: f64) -> bool {
     let n_actions = data.actions.len();
     let stride = 3u32.pow((n_actions - 1 - a) as u32);
@@ -242,8 +264,19 @@ fn relation(
                 }
             }
         }
-        let when = leaf
-            .bounds
+        // Conditions in the order a planner should pursue them: discrete ones first, those the
+        // samples show are least often undone first (a latch before a grip that can slip), then
+        // ranges on continuous values, which every motion moves, in the order of the splits.
+        let mut bounds = leaf.bounds.clone();
+        bounds.sort_by(|(a, x), (b, y)| {
+            let rank = |j: usize, bound: &Bound| match bound {
+                Bound::Signs(signs) => (0, exit_rate(data, j, *signs)),
+                Bound::Range(..) => (1, 0.0),
+            };
+            let (ra, rb) = (rank(*a, x), rank(*b, y));
+            ra.0.cmp(&rb.0).then(ra.1.total_cmp(&rb.1))
+        });
+        let when = bounds
             .iter()
             .map(|(j, bound)| {
                 let condition = match bound {
@@ -253,10 +286,21 @@ fn relation(
                 (name(*j), condition)
             })
             .collect();
+        // Where the table was seen, on the continuous variables the relation has landmarks on.
+        let seen = leaf
+            .seen
+            .iter()
+            .filter(|(j, _, _)| {
+                model.var(data.observed[*j]).kind != VarKind::Discrete
+                    && tree.landmarks.iter().any(|l| l.var == *j)
+            })
+            .map(|(j, min, max)| (name(*j), (round6(*min), round6(*max))))
+            .collect();
         regions.push(RegionSpec {
             when,
             table: TableSpec(table),
             evidence,
+            seen,
         });
     }
     let mut contexts: Vec<String> = Vec::new();

@@ -32,6 +32,9 @@ pub struct Leaf {
     pub bounds: Vec<(usize, Bound)>,
     /// `counts[tuple][sign]`: samples of each change sign (`-`, `0`, `+`) per action tuple.
     pub counts: Vec<[u32; 3]>,
+    /// The range of each context variable (index into [`Samples::observed`]) over the leaf's
+    /// samples: where its table was seen, inside the bounds that reach to the next landmark.
+    pub seen: Vec<(usize, f64, f64)>,
 }
 
 /// A landmark the tree placed.
@@ -113,6 +116,7 @@ pub fn grow(
         grower.leaves.push(Leaf {
             bounds: Vec::new(),
             counts,
+            seen: Vec::new(),
         });
     } else {
         grower.node(sorted, Vec::new(), 0);
@@ -154,13 +158,27 @@ impl Grower<'_> {
     fn node(&mut self, sorted: Vec<Vec<u32>>, bounds: Vec<(usize, Bound)>, depth: usize) -> u32 {
         let counts = self.counts(&sorted[0]);
         let loss: u32 = counts.iter().map(loss_of).sum();
+        // Each list is sorted by its variable: its ends are the range seen.
+        let seen: Vec<(usize, f64, f64)> = sorted
+            .iter()
+            .enumerate()
+            .filter_map(|(axis, list)| {
+                let var = self.contexts[axis];
+                let value = |i: &u32| self.samples.context[var][*i as usize];
+                Some((var, value(list.first()?), value(list.last()?)))
+            })
+            .collect();
         let best = if loss == 0 || depth >= self.options.max_depth {
             None
         } else {
             self.best_split(&counts, loss, &sorted)
         };
         let Some(best) = best else {
-            self.leaves.push(Leaf { bounds, counts });
+            self.leaves.push(Leaf {
+                bounds,
+                counts,
+                seen,
+            });
             return loss;
         };
         let var = self.contexts[best.axis];
@@ -196,7 +214,11 @@ impl Grower<'_> {
         if same_leaves || loss.saturating_sub(subtree_loss) < self.options.min_support {
             self.leaves.truncate(n_leaves);
             self.landmarks.truncate(n_landmarks);
-            self.leaves.push(Leaf { bounds, counts });
+            self.leaves.push(Leaf {
+                bounds,
+                counts,
+                seen,
+            });
             return loss;
         }
         subtree_loss
@@ -278,6 +300,71 @@ impl Grower<'_> {
         best.map(|(_, b)| b)
     }
 
+    /// The events of a pure core: where an event's zone is not a box (a button pressed from an
+    /// angle only when nearer), the box around all its samples also holds samples where it did
+    /// not happen. The core drops the events at the box's faces, the face that lets out the most
+    /// of the other samples per event first, until no other sample is inside; it is empty when
+    /// no face lets any out.
+    fn pure_core(&self, mut events: Vec<usize>, others: &[usize], n_axes: usize) -> Vec<usize> {
+        let value = |axis: usize, i: usize| self.samples.context[self.contexts[axis]][i];
+        let bbox = |members: &[usize]| -> Vec<(f64, f64)> {
+            (0..n_axes)
+                .map(|a| {
+                    members
+                        .iter()
+                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &i| {
+                            (lo.min(value(a, i)), hi.max(value(a, i)))
+                        })
+                })
+                .collect()
+        };
+        let inside = |bx: &[(f64, f64)], i: usize| {
+            (0..n_axes).all(|a| (bx[a].0..=bx[a].1).contains(&value(a, i)))
+        };
+        loop {
+            let bx = bbox(&events);
+            let intruders: Vec<usize> =
+                others.iter().copied().filter(|&i| inside(&bx, i)).collect();
+            if intruders.is_empty() || events.is_empty() {
+                return events;
+            }
+            // (intruders let out, events dropped, axis, low face?)
+            let mut best: Option<(usize, usize, usize, bool)> = None;
+            for (a, &(lo, hi)) in bx.iter().enumerate() {
+                for low in [true, false] {
+                    let face = if low { lo } else { hi };
+                    let dropped = events.iter().filter(|&&i| value(a, i) == face).count();
+                    // The face the remaining events put there.
+                    let rest = events.iter().map(|&i| value(a, i)).filter(|v| *v != face);
+                    let new_face = if low {
+                        rest.fold(f64::INFINITY, f64::min)
+                    } else {
+                        rest.fold(f64::NEG_INFINITY, f64::max)
+                    };
+                    let out = intruders
+                        .iter()
+                        .filter(|&&i| {
+                            if low {
+                                value(a, i) < new_face
+                            } else {
+                                value(a, i) > new_face
+                            }
+                        })
+                        .count();
+                    let better = best.is_none_or(|(bo, bd, _, _)| out * bd > bo * dropped);
+                    if out > 0 && dropped < events.len() && better {
+                        best = Some((out, dropped, a, low));
+                    }
+                }
+            }
+            let Some((_, _, a, low)) = best else {
+                return Vec::new();
+            };
+            let face = if low { bx[a].0 } else { bx[a].1 };
+            events.retain(|&i| value(a, i) != face);
+        }
+    }
+
     /// A peel: a boundary that keeps every sample of a rare behaviour (a minority sign of one
     /// action tuple, seen at least `min_support` times) on one side and moves at least
     /// `min_support` samples of that tuple to the other (one sample, around an event). Repeated peels close a box around where
@@ -304,16 +391,32 @@ impl Grower<'_> {
             let majority = (0..3)
                 .max_by_key(|&y| (c[y], std::cmp::Reverse(y)))
                 .unwrap_or(1);
-            for y in (0..3).filter(|&y| y != majority && c[y] >= self.options.min_support) {
+            // Around an event the box also closes in on the event when it is the majority of
+            // the node already: the samples that did not fire there lie on its border.
+            let wanted = |y: usize| {
+                y != majority || (self.options.events && y != 1 && c[y] < c.iter().sum::<u32>())
+            };
+            for y in (0..3).filter(|&y| wanted(y) && c[y] >= self.options.min_support) {
                 let is_rare =
                     |i: usize| self.samples.tuple[i] as usize == t && self.labels[i] as usize == y;
                 let value = |axis: usize, i: usize| self.samples.context[self.contexts[axis]][i];
                 // The rare samples' box.
-                let rare: Vec<usize> = sorted[0]
+                let mut rare: Vec<usize> = sorted[0]
                     .iter()
                     .map(|&i| i as usize)
                     .filter(|&i| is_rare(i))
                     .collect();
+                if self.options.events {
+                    let others: Vec<usize> = sorted[0]
+                        .iter()
+                        .map(|&i| i as usize)
+                        .filter(|&i| self.samples.tuple[i] as usize == t && !is_rare(i))
+                        .collect();
+                    rare = self.pure_core(rare, &others, n_axes);
+                    if rare.len() < self.options.min_support as usize {
+                        continue;
+                    }
+                }
                 let bx: Vec<(f64, f64)> = (0..n_axes)
                     .map(|a| {
                         rare.iter()

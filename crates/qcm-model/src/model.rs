@@ -2,7 +2,7 @@
 
 use std::collections::BTreeMap;
 
-use qcm_algebra::{Domain, OperatingRegion, Sign, SignSet, TruthTable};
+use qcm_algebra::{Domain, Interval, OperatingRegion, Sign, SignSet, TruthTable};
 
 /// An angle in degrees wrapped into (-180, 180]: the difference of two values of an `angle`
 /// variable, taken the short way round.
@@ -95,6 +95,20 @@ pub struct Region {
     pub when: OperatingRegion<VarId>,
     /// The qualitative function there.
     pub table: TruthTable,
+    /// Where samples were seen in the region, per continuous variable (learned models; empty
+    /// for a hand-written one, whose regions hold everywhere they say).
+    pub seen: Vec<(VarId, Interval)>,
+}
+
+impl Region {
+    /// Whether a value of `var` lies where the region's table was seen (always, when the
+    /// region does not say).
+    pub fn seen_at(&self, var: VarId, x: f64) -> bool {
+        self.seen
+            .iter()
+            .find(|(k, _)| *k == var)
+            .is_none_or(|(_, range)| range.contains(x))
+    }
 }
 
 /// Which truth table of a relation is active.

@@ -190,6 +190,11 @@ pub struct RegionSpec {
     /// For a learned model: the samples behind each row, keyed like the table.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub evidence: BTreeMap<String, Evidence>,
+    /// For a learned model: the range of each continuous context variable over the samples in
+    /// the region, `(min, max)`. A region's box reaches past its samples (to the next landmark or
+    /// the domain's end); a planner can tell where its table was seen from where it is guessed.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub seen: BTreeMap<String, (f64, f64)>,
 }
 
 /// How well the samples support one learned truth-table row.

@@ -343,6 +343,7 @@ fn expand(
                         when: reg.when.iter().map(|(k, c)| (sub(k), c.clone())).collect(),
                         table: reg.table.clone(),
                         evidence: reg.evidence.clone(),
+                        seen: reg.seen.iter().map(|(k, v)| (sub(k), *v)).collect(),
                     })
                     .collect(),
                 otherwise: r.otherwise.clone(),
@@ -633,6 +634,26 @@ impl Builder {
                 };
                 conditions.push((id, condition));
             }
+            let mut seen = Vec::new();
+            for (var, (min, max)) in &reg.seen {
+                let Some(id) = self.lookup(
+                    var,
+                    format!("a variable seen in a region of {name}"),
+                    region_site.clone(),
+                ) else {
+                    continue;
+                };
+                match Interval::new(*min, *max) {
+                    Ok(interval) => seen.push((id, interval)),
+                    Err(e) => self.problems.push((
+                        ModelErrorKind::InvalidRange {
+                            name: var.clone(),
+                            reason: e.to_string(),
+                        },
+                        region_site.clone(),
+                    )),
+                }
+            }
             if let Some(parents) = &parents {
                 let table = self.table(&reg.table, parents, &name, |row| {
                     r.site.with(
@@ -642,6 +663,7 @@ impl Builder {
                 regions.push(Region {
                     when: OperatingRegion { conditions },
                     table,
+                    seen,
                 });
             }
         }

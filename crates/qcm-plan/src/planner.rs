@@ -421,9 +421,12 @@ impl<'m> Planner<'m> {
     /// landmarks that its change relation places on it. When a stretch beyond one of them lies in
     /// a region (the other values as they are now) where the change cannot have the needed sign,
     /// the value would stop there; so the unmet conditions of a region that covers the stretch and
-    /// does yield the sign are pursued first, fewest unmet first. Returns whether it took over
-    /// the branch; when no region lets the value pass, it does not, and the value goes as far
-    /// as the model lets it.
+    /// does yield the sign are pursued first, fewest unmet first, for the blocked stretch nearest
+    /// the target. Of a learned model only regions
+    /// whose samples reach into the stretch count ([`qcm_model::Region::seen_at`]): a box that
+    /// merely extends there says nothing about passing it. Returns whether it took over the
+    /// branch; where no region lets the value pass a stretch, the value goes as far as the
+    /// model lets it.
     fn clear_ahead(
         &self,
         chain: &mut Vec<Link>,
@@ -440,52 +443,34 @@ impl<'m> Planner<'m> {
             return false;
         };
         let desired = Sign::of(to - from);
-        let (lo, hi) = (from.min(to), from.max(to));
-        let mut cuts: Vec<f64> = relation
-            .regions
-            .iter()
-            .flat_map(|r| &r.when.conditions)
-            .filter(|(k, _)| *k == var)
-            .filter_map(|(_, c)| match c {
-                Condition::InRange(range) => Some([range.min(), range.max()]),
-                Condition::SignIn(_) => None,
-            })
-            .flatten()
-            .filter(|x| lo < *x && *x < hi)
-            .collect();
-        cuts.sort_by(f64::total_cmp);
-        cuts.dedup();
-        if desired == Sign::Minus {
-            cuts.reverse();
-        }
-        for (i, &cut) in cuts.iter().enumerate() {
-            let at = (cut + cuts.get(i + 1).copied().unwrap_or(to)) / 2.0;
+        // The stretch nearest the target first: what the last stretch needs is what the
+        // approach must bring along; the stretches before it are cleared on the way.
+        for (cut, at) in stretches(relation, var, from, to).into_iter().rev() {
             let value = |k: VarId| if k == var { Some(at) } else { state.get(k) };
-            let passes = relation
-                .active(value)
-                .and_then(|r| relation.table(r))
-                .is_some_and(|t| t.can_yield(desired));
-            if passes {
+            if passes(relation, var, at, desired, value) {
                 continue;
             }
             let best = relation
                 .regions
                 .iter()
                 .enumerate()
-                .filter(|(_, r)| r.table.can_yield(desired))
+                .filter(|(_, r)| r.table.can_yield(desired) && r.seen_at(var, at))
                 .map(|(idx, r)| (idx, r.when.unmet(|k| value(*k))))
                 .filter(|(_, unmet)| unmet.iter().all(|(k, _)| *k != var))
                 .min_by_key(|(_, unmet)| unmet.len());
             let Some((region, unmet)) = best else {
-                return false;
+                continue;
             };
             let via = Via::Ahead {
                 relation: rel_id,
                 region,
                 at: cut,
             };
+            let before = plan.proposals.len();
             self.pursue(chain, &unmet, via, state, plan);
-            return true;
+            // When the way cannot be cleared (its branches are blocked, reported as such), the
+            // value still goes as far as it can.
+            return plan.proposals.len() > before;
         }
         false
     }
@@ -637,8 +622,17 @@ impl<'m> Planner<'m> {
             VarKind::Change { of } => Some(of),
             _ => None,
         };
+        // Where the changing value is headed, when it has a target of its own on the chain.
+        let heading = changing.and_then(|x| {
+            let link = chain.iter().rev().find(|l| l.subgoal.var == x)?;
+            let now = state.get(x)?;
+            let var = self.model.var(x);
+            let step = remaining(link.subgoal.target, now, var.angle)?;
+            (!var.angle).then_some((x, now, now + step))
+        });
         // One pass: each yielding region's unmet conditions are computed once; the key puts
-        // regions that need the changing variable itself last, then fewest unmet first.
+        // regions that need the changing variable itself last, then regions from which the
+        // value cannot go all the way to its target, then fewest unmet first.
         let best = relation
             .regions
             .iter()
@@ -646,7 +640,14 @@ impl<'m> Planner<'m> {
             .filter(|(_, r)| r.table.can_yield(sign))
             .map(|(idx, r)| (idx, r.when.unmet(|k| value(*k))))
             .min_by_key(|(_, unmet)| {
-                (unmet.iter().any(|(k, _)| Some(*k) == changing), unmet.len())
+                let stops = heading.is_some_and(|(x, from, to)| {
+                    !goes_all_the_way(relation, unmet, x, (from, to), sign, state)
+                });
+                (
+                    unmet.iter().any(|(k, _)| Some(*k) == changing),
+                    stops,
+                    unmet.len(),
+                )
             });
         let Some((region_idx, unmet)) = best else {
             let only_otherwise = relation
@@ -676,6 +677,84 @@ impl<'m> Planner<'m> {
         };
         self.pursue(chain, &unmet, via, state, plan);
     }
+}
+
+/// The stretches a value passes moving from `from` to `to`: for each landmark the relation
+/// places on it in between, in travel order, the landmark and a point beyond it (midway to the
+/// next landmark or the target).
+fn stretches(relation: &Relation, var: VarId, from: f64, to: f64) -> Vec<(f64, f64)> {
+    let (lo, hi) = (from.min(to), from.max(to));
+    let mut cuts: Vec<f64> = relation
+        .regions
+        .iter()
+        .flat_map(|r| &r.when.conditions)
+        .filter(|(k, _)| *k == var)
+        .filter_map(|(_, c)| match c {
+            Condition::InRange(range) => Some([range.min(), range.max()]),
+            Condition::SignIn(_) => None,
+        })
+        .flatten()
+        .filter(|x| lo < *x && *x < hi)
+        .collect();
+    cuts.sort_by(f64::total_cmp);
+    cuts.dedup();
+    if to < from {
+        cuts.reverse();
+    }
+    (0..cuts.len())
+        .map(|i| {
+            (
+                cuts[i],
+                (cuts[i] + cuts.get(i + 1).copied().unwrap_or(to)) / 2.0,
+            )
+        })
+        .collect()
+}
+
+/// Whether the change of `var` can have `desired` at `at` (other values from `value`): the
+/// active region there yields it, and, for a learned region, its samples reach `at`.
+fn passes(
+    relation: &Relation,
+    var: VarId,
+    at: f64,
+    desired: Sign,
+    value: impl Fn(VarId) -> Option<f64>,
+) -> bool {
+    relation.active(value).is_some_and(|r| {
+        let seen = match r {
+            RegionIdx::Listed(i) => relation.regions[i].seen_at(var, at),
+            RegionIdx::Otherwise => true,
+        };
+        seen && relation.table(r).is_some_and(|t| t.can_yield(desired))
+    })
+}
+
+/// Whether, once `unmet` is met (each range at its nearest point, each sign set at its
+/// nearest sign), `x` can go from `from` to `to` with its change keeping the sign `desired` on
+/// every stretch (see [`passes`]).
+fn goes_all_the_way(
+    relation: &Relation,
+    unmet: &[&(VarId, Condition)],
+    x: VarId,
+    (from, to): (f64, f64),
+    desired: Sign,
+    state: &State,
+) -> bool {
+    let met = |k: VarId| -> Option<f64> {
+        let now = state.get(k);
+        match unmet.iter().find(|(v, _)| *v == k) {
+            Some((_, Condition::InRange(range))) => Some(range.nearest(now.unwrap_or(0.0))),
+            Some((_, Condition::SignIn(signs))) => {
+                Some(f64::from(nearest_sign(*signs, now).value()))
+            }
+            None => now,
+        }
+    };
+    stretches(relation, x, from, to).into_iter().all(|(_, at)| {
+        passes(relation, x, at, desired, |k| {
+            if k == x { Some(at) } else { met(k) }
+        })
+    })
 }
 
 /// The sign of a set closest to the current value's sign (a set of one gives its sign).
