@@ -9,7 +9,30 @@ use qcm_model::Model;
 
 use crate::error::ScenarioError;
 use crate::explore::{ExploreOptions, Policy, explore};
-use crate::run::{Scenario, run};
+use crate::run::{Report, Scenario, run};
+
+/// A run's subgoal chain as the planner pursued it: the (variable, action) of each entry on a
+/// quantity (not on a discrete variable such as a grip, whose one-step entries depend on where a
+/// model puts the grip's border), with the step it began. Two models give the same chain when
+/// these agree; the targets' numbers (landmarks) may differ.
+pub fn chain_signature(model: &Model, report: &Report) -> Vec<(String, String, u64)> {
+    report
+        .chain
+        .iter()
+        .filter_map(|entry| {
+            let inner = entry.goal.split_once('(')?.1;
+            let var = inner.split_once(" ->")?.0;
+            let id = model.id(var)?;
+            (model.var(id).kind != qcm_model::VarKind::Discrete)
+                .then(|| (var.to_owned(), entry.action.clone(), entry.step))
+        })
+        .collect()
+}
+
+/// Whether two signatures name the same (variable, action) sequence, whatever the steps.
+pub fn same_chain(a: &[(String, String, u64)], b: &[(String, String, u64)]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.0 == y.0 && x.1 == y.1)
+}
 
 /// One checkpoint of one policy.
 #[derive(Debug, Clone, PartialEq)]
@@ -22,6 +45,8 @@ pub struct CurvePoint {
     pub valid: bool,
     /// Whether the scenario, run with the learned model, attained its goal.
     pub success: bool,
+    /// Whether that run's subgoal chain is the hand-written model's (see [`chain_signature`]).
+    pub same_chain: bool,
     /// The run's outcome (`goal attained`, `step budget spent`, `no plan`).
     pub outcome: String,
     /// Share of the hand-written model's relations with the same parents and contexts.
@@ -60,6 +85,7 @@ pub fn learning_curve(
     progress: &mut dyn FnMut(&CurvePoint),
 ) -> Result<Vec<CurvePoint>, ScenarioError> {
     let last = checkpoints.iter().copied().max().unwrap_or(0);
+    let hand = chain_signature(&scenario.model, &run(scenario)?.report);
     let mut points = Vec::new();
     for &policy in policies {
         let mut options = ExploreOptions::new(last, policy);
@@ -72,12 +98,15 @@ pub fn learning_curve(
             let point = match Model::from_spec(&learned.spec) {
                 Ok(model) => {
                     let diff = qcm_model::diff(&scenario.model, &model);
-                    let outcome = run(&scenario.with_model(model, learned.spec)?)?.report;
+                    let with_learned = scenario.with_model(model, learned.spec)?;
+                    let outcome = run(&with_learned)?.report;
+                    let mine = chain_signature(&with_learned.model, &outcome);
                     CurvePoint {
                         policy,
                         steps,
                         valid: true,
                         success: outcome.success,
+                        same_chain: outcome.success && same_chain(&hand, &mine),
                         outcome: outcome.outcome,
                         structure: diff.structure_score(),
                         rows: diff.row_score(),
@@ -89,6 +118,7 @@ pub fn learning_curve(
                     steps,
                     valid: false,
                     success: false,
+                    same_chain: false,
                     outcome: "learned model invalid".into(),
                     structure: 0.0,
                     rows: 0.0,
@@ -105,8 +135,8 @@ pub fn learning_curve(
 /// The learning curve as a table: one line per checkpoint, then steps to the first success per policy.
 pub fn curve_table(points: &[CurvePoint]) -> String {
     let mut out = format!(
-        "{:<8} {:>8}  {:<18} {:>9} {:>6} {:>13}\n",
-        "policy", "steps", "outcome", "structure", "rows", "max landmark"
+        "{:<8} {:>8}  {:<18} {:>10} {:>9} {:>6} {:>13}\n",
+        "policy", "steps", "outcome", "same chain", "structure", "rows", "max landmark"
     );
     for p in points {
         let landmark = p
@@ -114,10 +144,11 @@ pub fn curve_table(points: &[CurvePoint]) -> String {
             .map_or("unmatched".to_owned(), |e| format!("{e:.3}"));
         let _ = writeln!(
             out,
-            "{:<8} {:>8}  {:<18} {:>8.0}% {:>5.0}% {:>13}",
+            "{:<8} {:>8}  {:<18} {:>10} {:>8.0}% {:>5.0}% {:>13}",
             format!("{:?}", p.policy).to_lowercase(),
             p.steps,
             p.outcome,
+            if p.same_chain { "yes" } else { "no" },
             100.0 * p.structure,
             100.0 * p.rows,
             landmark
@@ -137,8 +168,13 @@ pub fn curve_table(points: &[CurvePoint]) -> String {
             Some(p) => {
                 let _ = writeln!(
                     out,
-                    "{name}: the learned model first completes the task after {} exploration steps",
-                    p.steps
+                    "{name}: the learned model first completes the task after {} exploration steps{}",
+                    p.steps,
+                    match mine.iter().find(|p| p.same_chain) {
+                        Some(q) =>
+                            format!(", with the hand-written model's chain after {}", q.steps),
+                        None => ", never with the hand-written model's chain".to_owned(),
+                    }
                 );
             }
             None => {

@@ -24,7 +24,7 @@ mod run;
 mod svg;
 
 pub use bound::{Reference, pick_and_place_reference};
-pub use curve::{CurvePoint, curve_table, learning_curve};
+pub use curve::{CurvePoint, chain_signature, curve_table, learning_curve, same_chain};
 pub use error::ScenarioError;
 pub use explore::{Exploration, ExploreOptions, Policy, explore, schema_of};
 pub use file::{ControlSpec, GoalSpec, ScenarioFile, ScenarioSpec};

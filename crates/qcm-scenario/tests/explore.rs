@@ -72,3 +72,39 @@ fn the_learning_curve_measures_each_checkpoint_against_the_hand_written_model() 
         "{table}"
     );
 }
+
+/// Closing the loop: explore with the guided tour, learn, and run the canonical task with the
+/// learned model alone. It completes, and the planner pursues the same subgoals with the same
+/// actions, in the same order, as with the hand-written model: press the button first (the
+/// learned model has the object stop at the standing wall), then fetch the object, then bring it
+/// to the green location.
+#[test]
+fn a_model_learned_from_the_guided_tour_completes_the_task_with_the_hand_written_chain() {
+    let scenario = scenario();
+    let hand = qcm_scenario::run(&scenario).expect("runs").report;
+    let exploration = explore(
+        &scenario,
+        &ExploreOptions::new(48_000, Policy::Guided),
+        &mut |_| {},
+    )
+    .expect("explores");
+    let learned = qcm_learn::learn(
+        &exploration.schema,
+        &exploration.trace,
+        &LearnOptions::default(),
+    )
+    .expect("learns");
+    let model = qcm_model::Model::from_spec(&learned.spec).expect("valid model");
+    let with_learned = scenario.with_model(model, learned.spec).expect("binds");
+    let report = qcm_scenario::run(&with_learned).expect("runs").report;
+    let text = qcm_scenario::chain_text(&report);
+    assert!(report.success, "{}\n{text}", report.outcome);
+    let hand_chain = qcm_scenario::chain_signature(&scenario.model, &hand);
+    let learned_chain = qcm_scenario::chain_signature(&with_learned.model, &report);
+    assert!(
+        qcm_scenario::same_chain(&hand_chain, &learned_chain),
+        "hand: {hand_chain:?}\nlearned: {learned_chain:?}\n{text}"
+    );
+    // The first subgoal is the button's bearing, as in the paper's plan.
+    assert_eq!(learned_chain[0].0, "or_red", "{text}");
+}
