@@ -300,6 +300,20 @@ impl Grower<'_> {
         best.map(|(_, b)| b)
     }
 
+    /// The smallest box around `members` on each of the first `n_axes` context variables.
+    fn bounding_box(&self, members: &[usize], n_axes: usize) -> Vec<(f64, f64)> {
+        (0..n_axes)
+            .map(|a| {
+                let values = &self.samples.context[self.contexts[a]];
+                members
+                    .iter()
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &i| {
+                        (lo.min(values[i]), hi.max(values[i]))
+                    })
+            })
+            .collect()
+    }
+
     /// The events of a pure core: where an event's zone is not a box (a button pressed from an
     /// angle only when nearer), the box around all its samples also holds samples where it did
     /// not happen. The core drops the events at the box's faces, the face that lets out the most
@@ -307,22 +321,11 @@ impl Grower<'_> {
     /// no face lets any out.
     fn pure_core(&self, mut events: Vec<usize>, others: &[usize], n_axes: usize) -> Vec<usize> {
         let value = |axis: usize, i: usize| self.samples.context[self.contexts[axis]][i];
-        let bbox = |members: &[usize]| -> Vec<(f64, f64)> {
-            (0..n_axes)
-                .map(|a| {
-                    members
-                        .iter()
-                        .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &i| {
-                            (lo.min(value(a, i)), hi.max(value(a, i)))
-                        })
-                })
-                .collect()
-        };
         let inside = |bx: &[(f64, f64)], i: usize| {
             (0..n_axes).all(|a| (bx[a].0..=bx[a].1).contains(&value(a, i)))
         };
         loop {
-            let bx = bbox(&events);
+            let bx = self.bounding_box(&events, n_axes);
             let intruders: Vec<usize> =
                 others.iter().copied().filter(|&i| inside(&bx, i)).collect();
             if intruders.is_empty() || events.is_empty() {
@@ -417,14 +420,7 @@ impl Grower<'_> {
                         continue;
                     }
                 }
-                let bx: Vec<(f64, f64)> = (0..n_axes)
-                    .map(|a| {
-                        rare.iter()
-                            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &i| {
-                                (lo.min(value(a, i)), hi.max(value(a, i)))
-                            })
-                    })
-                    .collect();
+                let bx = self.bounding_box(&rare, n_axes);
                 let inside_except = |i: usize, skip: usize| {
                     (0..n_axes).all(|a| a == skip || (bx[a].0..=bx[a].1).contains(&value(a, i)))
                 };
