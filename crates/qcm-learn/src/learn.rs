@@ -5,7 +5,7 @@ use std::collections::BTreeMap;
 
 use qcm_algebra::{Domain, Sign, SignSet};
 use qcm_model::spec::{
-    ConditionSpec, Evidence, LandmarkSpec, ModelSpec, RegionSpec, RelationSpec, TableSpec,
+    ConditionSpec, Evidence, LandmarkSpec, ModelSpec, RateSpec, RegionSpec, RelationSpec, TableSpec,
 };
 use qcm_model::{Model, VarKind};
 
@@ -171,6 +171,70 @@ fn exit_rate(data: &Samples, j: usize, signs: SignSet) -> f64 {
     }
 }
 
+/// The typical rate of each row of a leaf that gives one non-zero sign: the median magnitude per
+/// second of the changes with that sign among the leaf's samples in the row, and the median
+/// absolute deviation from it as the spread.
+fn rates(
+    data: &Samples,
+    target: usize,
+    leaf: &Leaf,
+    kept: &[usize],
+    table: &[(String, String)],
+) -> BTreeMap<String, RateSpec> {
+    let mut by_row: BTreeMap<String, Vec<f32>> = BTreeMap::new();
+    let wanted: BTreeMap<&str, u8> = table
+        .iter()
+        .filter_map(|(row, out)| {
+            let sign = out.parse::<SignSet>().ok()?.single()?;
+            (sign != Sign::Zero).then_some((row.as_str(), (sign.value() + 1) as u8))
+        })
+        .collect();
+    if wanted.is_empty() {
+        return BTreeMap::new();
+    }
+    for i in 0..data.len() {
+        let inside = leaf.bounds.iter().all(|(j, bound)| {
+            let x = data.context[*j][i];
+            match bound {
+                Bound::Range(min, max) => *min <= x && x <= *max,
+                Bound::Signs(signs) => signs.contains(Sign::of(x)),
+            }
+        });
+        if !inside {
+            continue;
+        }
+        let signs = data.tuple_signs(data.tuple[i]);
+        let key: Vec<Sign> = kept.iter().map(|a| signs[*a]).collect();
+        let row = Sign::format_row(&key);
+        if wanted.get(row.as_str()) == Some(&data.change[target][i]) {
+            by_row.entry(row).or_default().push(data.rate[target][i]);
+        }
+    }
+    by_row
+        .into_iter()
+        .map(|(row, mut values)| {
+            let median = median_of(&mut values);
+            let mut deviations: Vec<f32> = values.iter().map(|v| (v - median).abs()).collect();
+            let spread = median_of(&mut deviations);
+            (
+                row,
+                RateSpec {
+                    per_s: round6(f64::from(median)),
+                    spread: round6(f64::from(spread)),
+                },
+            )
+        })
+        .collect()
+}
+
+fn median_of(values: &mut [f32]) -> f32 {
+    if values.is_empty() {
+        return 0.0;
+    }
+    values.sort_by(f32::total_cmp);
+    values[values.len() / 2]
+}
+
 fn action_matters(data: &Samples, leaves: &[Leaf], a: usize, domain: SignSet, noise: f64) -> bool {
     let n_actions = data.actions.len();
     let stride = 3u32.pow((n_actions - 1 - a) as u32);
@@ -296,11 +360,17 @@ fn relation(
             })
             .map(|(j, min, max)| (name(*j), (round6(*min), round6(*max))))
             .collect();
+        let rates = if model.var(data.observed[target]).kind == VarKind::State {
+            rates(data, target, leaf, &kept, &table)
+        } else {
+            BTreeMap::new()
+        };
         regions.push(RegionSpec {
             when,
             table: TableSpec(table),
             evidence,
             seen,
+            rates,
         });
     }
     let mut contexts: Vec<String> = Vec::new();

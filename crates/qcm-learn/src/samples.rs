@@ -22,6 +22,9 @@ pub struct Samples {
     /// `change[j][i]`: sign of the change of observed variable `j` from sample `i` to the next
     /// step, as 0 (`-`), 1 (`0`), 2 (`+`).
     pub change: Vec<Vec<u8>>,
+    /// `rate[j][i]`: magnitude of that change per second (per row when the trace's step is
+    /// not known), for the typical rates of learned rows.
+    pub rate: Vec<Vec<f32>>,
     /// Episodes in the trace.
     pub n_episodes: usize,
 }
@@ -79,11 +82,13 @@ pub fn samples(model: &Model, trace: &Trace, deadband: f64) -> Result<Samples, L
     let mut out = Samples {
         context: vec![Vec::new(); observed.len()],
         change: vec![Vec::new(); observed.len()],
+        rate: vec![Vec::new(); observed.len()],
         tuple: Vec::new(),
         observed,
         actions,
         n_episodes: trace.episodes.len(),
     };
+    let step_s = trace.step_s.filter(|s| *s > 0.0).unwrap_or(1.0);
     for episode in &trace.episodes {
         for pair in episode.windows(2) {
             let (now, next) = (&pair[0], &pair[1]);
@@ -104,6 +109,7 @@ pub fn samples(model: &Model, trace: &Trace, deadband: f64) -> Result<Samples, L
                 };
                 out.context[j].push(now[c]);
                 out.change[j].push((Sign::of_with_deadband(delta, band).value() + 1) as u8);
+                out.rate[j].push((delta.abs() / step_s) as f32);
             }
         }
     }

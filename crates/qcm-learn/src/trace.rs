@@ -119,6 +119,10 @@ pub struct Trace {
     pub columns: Vec<String>,
     /// Episodes, each a list of rows; each row has one value per column.
     pub episodes: Vec<Vec<Vec<f64>>>,
+    /// Seconds from one row to the next, when known: read as the median step of a `time_s`
+    /// column, and written as one. Learned rates are per second when it is known, per row
+    /// otherwise.
+    pub step_s: Option<f64>,
 }
 
 impl Trace {
@@ -127,6 +131,7 @@ impl Trace {
         Trace {
             columns,
             episodes: Vec::new(),
+            step_s: None,
         }
     }
 
@@ -155,17 +160,24 @@ impl Trace {
         }
     }
 
-    /// The trace as CSV with an `episode` column; the same trace gives the same bytes.
+    /// The trace as CSV with an `episode` column (and a `time_s` column when the step is
+    /// known); the same trace gives the same bytes.
     pub fn to_csv(&self) -> String {
         let mut out = String::from("episode");
+        if self.step_s.is_some() {
+            out.push_str(",time_s");
+        }
         for c in &self.columns {
             out.push(',');
             out.push_str(c);
         }
         out.push('\n');
         for (episode_idx, episode) in self.episodes.iter().enumerate() {
-            for row in episode {
+            for (row_idx, row) in episode.iter().enumerate() {
                 let _ = write!(out, "{episode_idx}");
+                if let Some(step_s) = self.step_s {
+                    let _ = write!(out, ",{}", row_idx as f64 * step_s);
+                }
                 for v in row {
                     let _ = write!(out, ",{v}");
                 }
@@ -240,6 +252,7 @@ pub fn read_trace(
     let mut trace = Trace::new(columns);
     let mut last_episode: Option<String> = None;
     let mut last_time: Option<f64> = None;
+    let mut steps_s: Vec<f64> = Vec::new();
     let mut new_episode = true;
     for (line, text) in lines {
         if text.trim().is_empty() {
@@ -277,6 +290,9 @@ pub fn read_trace(
                     TraceErrorKind::TimeBackwards { previous, now },
                 ));
             }
+            if let Some(previous) = last_time {
+                steps_s.push(now - previous);
+            }
             last_time = Some(now);
         }
         let mut row = Vec::with_capacity(kinds.len());
@@ -290,6 +306,10 @@ pub fn read_trace(
             row.push(value);
         }
         trace.push(row);
+    }
+    if !steps_s.is_empty() {
+        steps_s.sort_by(f64::total_cmp);
+        trace.step_s = Some(steps_s[steps_s.len() / 2]);
     }
     Ok(trace)
 }

@@ -256,4 +256,15 @@ pub enum ModelErrorKind {
         /// The variable that declares it.
         of: String,
     },
+    /// A rate whose key is not a row of the relation's table, or whose value is not a finite
+    /// number >= 0.
+    #[error(
+        "relation `{relation}` has a bad rate for row `{row}`: the key must be one sign per parent and `per_s` and `spread` finite numbers >= 0"
+    )]
+    InvalidRate {
+        /// The relation's target.
+        relation: String,
+        /// The row as written.
+        row: String,
+    },
 }

@@ -48,5 +48,7 @@ mod validate;
 pub use diff::{LandmarkMatch, ModelDiff, diff};
 pub use error::{Location, ModelError, ModelErrorKind, ModelErrors};
 pub use load::{line_col, load_file, load_str, parse_spec};
-pub use model::{Model, Region, RegionIdx, RelId, Relation, VarId, VarKind, Variable, wrap_deg};
+pub use model::{
+    Model, Rate, Region, RegionIdx, RelId, Relation, VarId, VarKind, Variable, wrap_deg,
+};
 pub use validate::UNKNOWN;

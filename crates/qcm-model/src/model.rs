@@ -98,6 +98,17 @@ pub struct Region {
     /// Where samples were seen in the region, per continuous variable (learned models; empty
     /// for a hand-written one, whose regions hold everywhere they say).
     pub seen: Vec<(VarId, Interval)>,
+    /// The typical rate of the target's change under each row that declares one.
+    pub rates: Vec<(Vec<Sign>, Rate)>,
+}
+
+/// How fast a relation's target changes under one row: magnitude per second and its spread.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Rate {
+    /// Typical magnitude, in the target's unit per second.
+    pub per_s: f64,
+    /// Spread of the magnitude, same unit.
+    pub spread: f64,
 }
 
 impl Region {
@@ -108,6 +119,14 @@ impl Region {
             .iter()
             .find(|(k, _)| *k == var)
             .is_none_or(|(_, range)| range.contains(x))
+    }
+
+    /// The declared rate of a row, if any.
+    pub fn rate(&self, row: &[Sign]) -> Option<Rate> {
+        self.rates
+            .iter()
+            .find(|(r, _)| r.as_slice() == row)
+            .map(|(_, rate)| *rate)
     }
 }
 

@@ -195,6 +195,24 @@ pub struct RegionSpec {
     /// the domain's end); a planner can tell where its table was seen from where it is guessed.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub seen: BTreeMap<String, (f64, f64)>,
+    /// How fast the target changes under each row, keyed like the table: a typical magnitude
+    /// per second with its spread (written by hand, or learned as the median of |change| per
+    /// second). A row's sign says which way the target moves; its rate says how fast, so that a
+    /// planner can take the faster of two rows that both give the needed sign.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub rates: BTreeMap<String, RateSpec>,
+}
+
+/// The typical rate of change under one truth-table row.
+#[derive(Debug, Clone, Copy, Default, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct RateSpec {
+    /// Typical magnitude of the change, in the target's unit per second (>= 0).
+    pub per_s: f64,
+    /// Its spread, in the same unit (>= 0): how far rates seen under the row stray from `per_s`
+    /// (for a learned row, the median absolute deviation).
+    #[serde(default)]
+    pub spread: f64,
 }
 
 /// How well the samples support one learned truth-table row.

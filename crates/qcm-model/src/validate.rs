@@ -10,9 +10,10 @@ use qcm_algebra::{
 };
 
 use crate::error::{ModelError, ModelErrorKind};
-use crate::model::{Model, Region, RelId, Relation, VarId, VarKind, Variable};
+use crate::model::{Model, Rate, Region, RelId, Relation, VarId, VarKind, Variable};
 use crate::spec::{
-    ConditionSpec, DiscreteSpec, ModelSpec, RegionSpec, RelationSpec, StateSpec, TableSpec,
+    ConditionSpec, DiscreteSpec, ModelSpec, RateSpec, RegionSpec, RelationSpec, StateSpec,
+    TableSpec,
 };
 
 /// Where in the file a problem sits, as search hints: the loader finds, inside the top-level
@@ -344,6 +345,7 @@ fn expand(
                         table: reg.table.clone(),
                         evidence: reg.evidence.clone(),
                         seen: reg.seen.iter().map(|(k, v)| (sub(k), *v)).collect(),
+                        rates: reg.rates.clone(),
                     })
                     .collect(),
                 otherwise: r.otherwise.clone(),
@@ -660,10 +662,12 @@ impl Builder {
                         row.map_or(Detail::Region(idx), |(row, nth)| Detail::Row(idx, row, nth)),
                     )
                 });
+                let rates = self.rates(&reg.rates, parents.len(), &name, &region_site);
                 regions.push(Region {
                     when: OperatingRegion { conditions },
                     table,
                     seen,
+                    rates,
                 });
             }
         }
@@ -696,6 +700,40 @@ impl Builder {
         }
         self.check_regions(&relation, &name, &r.site);
         Some(relation)
+    }
+
+    /// Reads a region's rates: each key a row of `n_parents` signs, each rate finite and >= 0.
+    fn rates(
+        &mut self,
+        spec: &BTreeMap<String, RateSpec>,
+        n_parents: usize,
+        relation: &str,
+        site: &Site,
+    ) -> Vec<(Vec<Sign>, Rate)> {
+        let mut rates = Vec::new();
+        for (row_text, rate) in spec {
+            let row = Sign::parse_row(row_text)
+                .ok()
+                .filter(|row| row.len() == n_parents);
+            let valid = |x: f64| x.is_finite() && x >= 0.0;
+            match row {
+                Some(row) if valid(rate.per_s) && valid(rate.spread) => rates.push((
+                    row,
+                    Rate {
+                        per_s: rate.per_s,
+                        spread: rate.spread,
+                    },
+                )),
+                _ => self.problems.push((
+                    ModelErrorKind::InvalidRate {
+                        relation: relation.to_owned(),
+                        row: row_text.clone(),
+                    },
+                    site.clone(),
+                )),
+            }
+        }
+        rates
     }
 
     /// Builds a truth table; `site_of(Some((row, nth)))` locates the `nth` writing of a row, `site_of(None)` the table.

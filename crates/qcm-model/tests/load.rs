@@ -56,10 +56,14 @@ fn pick_and_place_instantiates_the_pole_coordinate_graph_per_entity() {
             .id(&format!("d_dist_{entity}"))
             .expect("distance change");
         let relation = model.relation_for(d_dist).expect("relation");
-        assert_eq!(relation.regions.len(), 3);
+        // Front, behind on either side, and blocked by the bumper.
+        assert_eq!(relation.regions.len(), 4);
         assert_eq!(
             relation.context_vars(),
-            vec![model.id(&format!("or_{entity}")).expect("bearing")]
+            vec![
+                model.id("bumper").expect("bumper"),
+                model.id(&format!("or_{entity}")).expect("bearing")
+            ]
         );
         let dist = model.id(&format!("dist_{entity}")).expect("distance");
         assert_eq!(model.var(dist).bearing, model.id(&format!("or_{entity}")));

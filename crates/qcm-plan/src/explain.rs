@@ -100,7 +100,7 @@ pub fn render_via(model: &Model, link: &Link) -> String {
     match link.via {
         Via::Goal => "goal".to_owned(),
         Via::Change => "change".to_owned(),
-        Via::AntiOrbit => "anti-orbit".to_owned(),
+        Via::AntiOrbit => "face first".to_owned(),
         Via::Inverse { relation, region } => match region {
             RegionIdx::Listed(i) => {
                 format!("inverse of {} region {}", relation_name(relation), i + 1)

@@ -112,7 +112,11 @@ impl Subgoal {
         let name = model.name(self.var);
         match self.target {
             Target::Approx { value, tolerance } => {
-                format!("ApproxGoal({name} -> {value}, {tolerance})")
+                format!(
+                    "ApproxGoal({name} -> {}, {})",
+                    short(value),
+                    short(tolerance)
+                )
             }
             Target::Range(range) => format!("RangedGoal({name} -> {range})"),
             Target::Sign(sign) => format!("DesiredSignGoal({name} -> {sign})"),
@@ -122,6 +126,17 @@ impl Subgoal {
     /// Whether the variable is an action or a change, rather than an observed value.
     pub(crate) fn is_on_value(&self, model: &Model) -> bool {
         model.var(self.var).is_observed()
+    }
+}
+
+/// A number as a reader wants it in a chain: at most three decimals, trailing zeros dropped.
+fn short(x: f64) -> String {
+    let text = format!("{x:.3}");
+    let text = text.trim_end_matches('0').trim_end_matches('.');
+    if text == "-0" {
+        "0".to_owned()
+    } else {
+        text.to_owned()
     }
 }
 

@@ -1,7 +1,7 @@
 //! The reverse-graph traversal (the paper's Algorithms 1 and 2, as section 5.1 describes them).
 
 use qcm_algebra::{Condition, Sign, SignSet};
-use qcm_model::{Model, RegionIdx, RelId, Relation, VarId, VarKind};
+use qcm_model::{Model, RegionIdx, RelId, Relation, VarId, VarKind, wrap_deg};
 
 use crate::goal::{Goal, Subgoal, Target, remaining};
 
@@ -56,7 +56,7 @@ pub enum Via {
         /// The region to enter.
         region: usize,
     },
-    /// Face the target before approaching it (the paper's anti-orbit rule), from the distance's
+    /// Face the target before approaching it (the reach rule, or the paper's anti-orbit rule), from the distance's
     /// declared bearing.
     AntiOrbit,
     /// A condition of the operating region that lets the value pass a landmark on its own axis
@@ -174,8 +174,23 @@ pub struct Plan {
 pub struct PlanOptions {
     /// The paper's anti-orbit rule: before approaching a distance that declares a `bearing`, face
     /// it to within this many units of the bearing (degrees for an orientation). `None`: off
-    /// (the default).
+    /// (the default). When set, it replaces [`PlanOptions::reach`].
     pub anti_orbit_tolerance: Option<f64>,
+    /// The principled answer to the orbit problem (the default): a distance that declares a
+    /// `bearing` is a pair of polar coordinates of one point, and driving on along the heading
+    /// brings the distance no lower than `d * |sin(bearing)|`, the offset of the point from the
+    /// line. So before the distance is approached, the bearing is brought to within
+    /// `asin(b / 2d)` of 0, where `b` is the largest distance the target accepts, as soon as the
+    /// line misses the target by more than `b` (aiming at half of it and accepting all of it is
+    /// the hysteresis that keeps the robot from correcting every step); no closer than
+    /// half the turn one control step makes (from the bearing's rate and [`PlanOptions::step_s`]).
+    /// Along a straight line `d * sin(bearing)` does not change, so once faced the robot drives
+    /// on without correcting. `false` with no anti-orbit tolerance: the distance is approached
+    /// at whatever bearing it has (the paper's orbit).
+    pub reach: bool,
+    /// The control period in seconds, for the finest bearing the reach rule asks for (`None`:
+    /// no floor).
+    pub step_s: Option<f64>,
     /// Longest chain followed before the branch is cut as a loop (default 64).
     pub max_depth: usize,
 }
@@ -184,6 +199,8 @@ impl Default for PlanOptions {
     fn default() -> Self {
         PlanOptions {
             anti_orbit_tolerance: None,
+            reach: true,
+            step_s: None,
             max_depth: 64,
         }
     }
@@ -377,9 +394,16 @@ impl<'m> Planner<'m> {
         chain.pop();
     }
 
-    /// The anti-orbit rule: when `var` is about to be decreased by the active region of its change
-    /// (the robot would drive at it) and declares a bearing that no link of the chain is about yet,
-    /// the bearing must first be within tolerance of 0. Returns whether it took over the branch.
+    /// Face before approaching (the anti-orbit rule, or the reach rule of
+    /// [`PlanOptions::reach`]): when `var` is about to be decreased by the active region of its
+    /// change (the robot would drive at it) and declares a bearing that no link of the chain is
+    /// about yet, the bearing must first be within a tolerance of 0. Returns whether it took over
+    /// the branch.
+    ///
+    /// Facing is skipped where the approach itself may undo a sign condition of the region it
+    /// works in (the change relation of that condition's variable, for the approach's row, may
+    /// move it out of the condition): near what blocks the way, turning to face would only turn
+    /// back into it, so the approach goes on at the bearing it has and slides along.
     fn face_first(
         &self,
         chain: &mut Vec<Link>,
@@ -389,20 +413,77 @@ impl<'m> Planner<'m> {
         state: &State,
         plan: &mut Plan,
     ) -> bool {
-        let (Some(tolerance), Some(bearing)) = (
-            self.options.anti_orbit_tolerance,
-            self.model.var(var).bearing,
-        ) else {
+        let Some(bearing) = self.model.var(var).bearing else {
             return false;
         };
         if desired != Sign::Minus || chain.iter().any(|l| l.subgoal.var == bearing) {
             return false;
         }
-        let approaching = self.model.relation_for(change).is_some_and(|r| {
-            r.active(|k| state.get(k))
-                .and_then(|region| r.table(region))
-                .is_some_and(|t| t.can_yield(desired))
-        });
+        let Some(relation) = self.model.relation_for(change) else {
+            return false;
+        };
+        let Some(region) = relation.active(|k| state.get(k)) else {
+            return false;
+        };
+        let rows = relation
+            .table(region)
+            .map(|t| t.inverse(desired))
+            .unwrap_or_default();
+        if rows.is_empty()
+            || rows
+                .iter()
+                .all(|row| self.may_break(relation, region, row, state))
+        {
+            return false;
+        }
+        let tolerance = match self.options.anti_orbit_tolerance {
+            Some(tolerance) => tolerance,
+            None if self.options.reach => {
+                let Some(link) = chain.last() else {
+                    return false;
+                };
+                // The offset of the point from the line is measured from the robot: of the
+                // distances that declare this bearing, the farthest is the robot's own (a point
+                // carried ahead of it, such as a held load, is nearer the target).
+                let Some(d) = self
+                    .model
+                    .observed()
+                    .filter(|k| *k == var || self.model.var(*k).bearing == Some(bearing))
+                    .filter_map(|k| state.get(k))
+                    .reduce(f64::max)
+                else {
+                    return false;
+                };
+                let reach = match link.subgoal.target {
+                    Target::Approx { value, tolerance } => value + tolerance,
+                    Target::Range(range) => range.max(),
+                    Target::Sign(_) => return false,
+                };
+                // Where the distance is a condition of a region to enter that also bounds the
+                // bearing (the gripper reaches only what is ahead), the line must pass within
+                // the distance at the largest bearing that region allows.
+                let reach = match self.arrival_bearing(link.via, bearing) {
+                    Some(arrival_deg) => reach * arrival_deg.to_radians().sin(),
+                    None => reach,
+                };
+                if reach >= d {
+                    return false;
+                }
+                // Accept a line that passes within the reach (or a bearing as fine as one
+                // control step can set); aim, when facing, at half the reach. The gap between
+                // the two is the hysteresis that keeps the robot from correcting every step.
+                let floor = self.step_turn(bearing, state).unwrap_or(0.0) / 2.0;
+                let Some(now) = state.get(bearing) else {
+                    return false;
+                };
+                let off_line = d * wrap_deg(now).to_radians().sin().abs();
+                if off_line <= reach || wrap_deg(now).abs() <= floor {
+                    return false;
+                }
+                (reach.max(0.0) / 2.0 / d).asin().to_degrees().max(floor)
+            }
+            None => return false,
+        };
         let face = Subgoal {
             var: bearing,
             target: Target::Approx {
@@ -410,11 +491,124 @@ impl<'m> Planner<'m> {
                 tolerance,
             },
         };
-        if !approaching || self.holds(&face, state) {
+        if self.holds(&face, state) {
             return false;
         }
         self.follow(chain, face, Via::AntiOrbit, state, plan);
         true
+    }
+
+    /// The conditions of the region the chain is entering: that of its last link reached
+    /// through getContext or the look-ahead (none when it enters no region).
+    fn entering(&self, chain: &[Link]) -> &'m [(VarId, Condition)] {
+        chain
+            .iter()
+            .rev()
+            .find_map(|l| match l.via {
+                Via::Context { relation, region }
+                | Via::Ahead {
+                    relation, region, ..
+                } => self
+                    .model
+                    .relations()
+                    .get(relation.index())
+                    .and_then(|r| r.regions.get(region)),
+                _ => None,
+            })
+            .map_or(&[], |r| r.when.conditions.as_slice())
+    }
+
+    /// The largest bearing, in degrees, at which the region that `via` enters holds, when it
+    /// bounds `bearing` by a range around 0.
+    fn arrival_bearing(&self, via: Via, bearing: VarId) -> Option<f64> {
+        let (Via::Context { relation, region }
+        | Via::Ahead {
+            relation, region, ..
+        }) = via
+        else {
+            return None;
+        };
+        let region = self
+            .model
+            .relations()
+            .get(relation.index())?
+            .regions
+            .get(region)?;
+        region.when.conditions.iter().find_map(|(k, c)| match c {
+            Condition::InRange(range) if *k == bearing && range.contains(0.0) => {
+                Some(range.min().abs().min(range.max().abs()).min(90.0))
+            }
+            _ => None,
+        })
+    }
+
+    /// How far the fastest row of `var`'s change moves it in one control step, from the
+    /// declared rates of the active region: the finest step a sign control can make.
+    fn step_turn(&self, var: VarId, state: &State) -> Option<f64> {
+        let step_s = self.options.step_s?;
+        let relation = self.model.relation_for(self.model.var(var).change?)?;
+        let RegionIdx::Listed(i) = relation.active(|k| state.get(k))? else {
+            return None;
+        };
+        let fastest = relation.regions[i]
+            .rates
+            .iter()
+            .map(|(_, rate)| rate.per_s)
+            .fold(0.0, f64::max);
+        (fastest > 0.0).then_some(fastest * step_s)
+    }
+
+    /// Whether working `row` of `relation` in `region` may undo one of the region's sign
+    /// conditions: the change relation of the condition's variable, for the same parent signs,
+    /// may move it out of the condition's set.
+    fn may_break(
+        &self,
+        relation: &Relation,
+        region: RegionIdx,
+        row: &[Sign],
+        state: &State,
+    ) -> bool {
+        let RegionIdx::Listed(i) = region else {
+            return false;
+        };
+        relation.regions[i]
+            .when
+            .conditions
+            .iter()
+            .any(|(k, condition)| {
+                let (Condition::SignIn(signs), Some(x)) = (condition, state.get(*k)) else {
+                    return false;
+                };
+                let Some(outputs) = self.effect(*k, relation, row, state) else {
+                    return false;
+                };
+                // A change that would take the variable out of its own domain does not happen.
+                let now = Sign::of(x).value();
+                let domain = self.model.signs_of(*k);
+                outputs.iter().any(|s| {
+                    let next = Sign::of(f64::from(now + s.value()));
+                    s != Sign::Zero && domain.contains(next) && !signs.contains(next)
+                })
+            })
+    }
+
+    /// The signs `k` may change with under `row` of `relation` (mapped to the parents of `k`'s
+    /// change relation by variable), in that relation's active region; `None` when the model
+    /// does not say.
+    fn effect(
+        &self,
+        k: VarId,
+        relation: &Relation,
+        row: &[Sign],
+        state: &State,
+    ) -> Option<SignSet> {
+        let r = self.model.relation_for(self.model.var(k).change?)?;
+        let sub: Option<Vec<Sign>> = r
+            .parents
+            .iter()
+            .map(|p| relation.parents.iter().position(|q| q == p).map(|j| row[j]))
+            .collect();
+        r.table(r.active(|v| state.get(v))?)?.eval(&sub?)
     }
 
     /// Looking ahead along a value's own axis: moving from `from` to `to`, the value passes the
@@ -484,26 +678,22 @@ impl<'m> Planner<'m> {
     /// Two rows that both give the needed sign now can differ in how long they keep giving it:
     /// turning toward a target swings a carried load toward it only until the load is on the
     /// line, while driving on keeps bringing it closer.
-    fn room(&self, relation: &Relation, region: RegionIdx, row: &[Sign], state: &State) -> f64 {
-        let RegionIdx::Listed(i) = region else {
-            return 1.0;
-        };
+    fn room(
+        &self,
+        conditions: &[(VarId, Condition)],
+        relation: &Relation,
+        row: &[Sign],
+        state: &State,
+    ) -> f64 {
         let mut least: f64 = 1.0;
-        for (k, condition) in &relation.regions[i].when.conditions {
-            let (Condition::InRange(range), Some(x), Some(change)) =
-                (condition, state.get(*k), self.model.var(*k).change)
-            else {
+        for (k, condition) in conditions {
+            let (Condition::InRange(range), Some(x)) = (condition, state.get(*k)) else {
                 continue;
             };
-            let Some(moves) = self.model.relation_for(change).and_then(|r| {
-                let sub: Option<Vec<Sign>> = r
-                    .parents
-                    .iter()
-                    .map(|p| relation.parents.iter().position(|q| q == p).map(|j| row[j]))
-                    .collect();
-                let table = r.table(r.active(|v| state.get(v))?)?;
-                table.eval(&sub?)
-            }) else {
+            if !range.contains(x) {
+                continue;
+            }
+            let Some(moves) = self.effect(*k, relation, row, state) else {
                 continue;
             };
             let width = range.max() - range.min();
@@ -578,11 +768,32 @@ impl<'m> Planner<'m> {
             .map(|t| t.inverse(sign))
             .unwrap_or_default();
         if rows.len() > 1 {
-            // Rows that keep the state longest in the region where they work come first; a
-            // stable sort keeps the table's order among equals.
+            // The row that gets furthest first: its declared rate (1 where the model declares
+            // none for every row) times the share of its region it still has ahead. A stable
+            // sort keeps the table's order among equals.
+            let rates: Option<Vec<f64>> = rows
+                .iter()
+                .map(|row| match region {
+                    RegionIdx::Listed(i) => relation.regions[i].rate(row).map(|r| r.per_s),
+                    RegionIdx::Otherwise => None,
+                })
+                .collect();
+            // Room in the row's own region, and in the region the chain is entering (a row
+            // that meets one condition of it by breaking another helps nothing).
+            let own: &[(VarId, Condition)] = match region {
+                RegionIdx::Listed(i) => &relation.regions[i].when.conditions,
+                RegionIdx::Otherwise => &[],
+            };
+            let entering = self.entering(chain);
             let room: Vec<f64> = rows
                 .iter()
-                .map(|row| self.room(relation, region, row, state))
+                .enumerate()
+                .map(|(j, row)| {
+                    let rate = rates.as_ref().map_or(1.0, |r| r[j]);
+                    rate * self
+                        .room(own, relation, row, state)
+                        .min(self.room(entering, relation, row, state))
+                })
                 .collect();
             let mut order: Vec<usize> = (0..rows.len()).collect();
             order.sort_by(|a, b| room[*b].total_cmp(&room[*a]));

@@ -60,6 +60,7 @@ pub struct CurvePoint {
 /// The first `n_rows` rows of a trace, episodes kept.
 fn prefix(trace: &Trace, n_rows: u64) -> Trace {
     let mut out = Trace::new(trace.columns.clone());
+    out.step_s = trace.step_s;
     let mut left = n_rows as usize;
     for episode in &trace.episodes {
         if left == 0 {

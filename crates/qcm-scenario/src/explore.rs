@@ -131,6 +131,7 @@ pub(crate) fn record(
         .map(|id| model.name(id).to_owned())
         .collect();
     let mut trace = Trace::new(columns.clone());
+    trace.step_s = Some(scenario.file.spec.world.dt_s);
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
     let mut done = 0u64;
     while done < options.steps {

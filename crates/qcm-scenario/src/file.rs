@@ -84,8 +84,14 @@ pub struct ControlSpec {
     /// When the previous action is kept (default `SameSubgoal`).
     pub persistence: Persistence,
     /// The paper's anti-orbit rule: face a target to within this many degrees before
-    /// approaching it. `None` turns it off (default `Some(2.0)`).
+    /// approaching it. `None` (the default) leaves the orbit to `reach`; when set, it replaces
+    /// `reach`.
     pub anti_orbit_deg: Option<f64>,
+    /// The principled answer to the orbit problem (default `true`): before approaching a
+    /// distance, face its bearing closely enough that driving straight on reaches the target
+    /// (see `qcm_plan::PlanOptions::reach`). With `reach: false` and no `anti_orbit_deg`, the
+    /// robot approaches at whatever bearing it has, and may orbit as in the paper.
+    pub reach: bool,
 }
 
 impl Default for ControlSpec {
@@ -93,7 +99,8 @@ impl Default for ControlSpec {
         ControlSpec {
             action: "drive".to_owned(),
             persistence: Persistence::default(),
-            anti_orbit_deg: Some(2.0),
+            anti_orbit_deg: None,
+            reach: true,
         }
     }
 }

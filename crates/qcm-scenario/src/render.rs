@@ -8,9 +8,24 @@ use crate::run::Report;
 pub fn chain_text(report: &Report) -> String {
     let mut out = String::new();
     for (idx, e) in report.chain.iter().enumerate() {
-        let _ = writeln!(out, "{}. {} A: {}", idx + 1, e.goal, e.action);
+        let _ = writeln!(
+            out,
+            "{}. {} A: {}{}",
+            idx + 1,
+            e.goal,
+            e.action,
+            corrections(e.corrections)
+        );
     }
     out
+}
+
+fn corrections(n: u32) -> String {
+    match n {
+        0 => String::new(),
+        1 => " (1 correction)".to_owned(),
+        n => format!(" ({n} corrections)"),
+    }
 }
 
 /// The summary printed by `cargo xtask run`: outcome, steps, the chain with steps, the plan in plain language.
@@ -37,11 +52,16 @@ pub fn summary(report: &Report) -> String {
     for (idx, e) in report.chain.iter().enumerate() {
         let _ = writeln!(
             out,
-            "  {:>2}. {:<42} A: {:<10} (from step {})",
+            "  {:>2}. {:<42} A: {:<10} (from step {}{})",
             idx + 1,
             e.goal,
             e.action,
-            e.step
+            e.step,
+            match e.corrections {
+                0 => String::new(),
+                1 => "; 1 correction".to_owned(),
+                n => format!("; {n} corrections"),
+            }
         );
     }
     let _ = writeln!(out, "\nplan in plain language:");

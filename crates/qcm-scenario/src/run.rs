@@ -181,12 +181,45 @@ impl Scenario {
 pub struct ChainEntry {
     /// The step at which it became active.
     pub step: u64,
+    /// The variable of the active subgoal.
+    pub var: String,
     /// The active subgoal, in the paper's notation.
     pub goal: String,
     /// The action, as `drive = -`.
     pub action: String,
     /// The proposal's chain read as plain language.
     pub says: String,
+    /// Corrections folded into this entry: short stretches on another subgoal after which
+    /// this one came back (see [`fold_corrections`]); 0 in [`Report::full_chain`].
+    pub corrections: u32,
+}
+
+/// The chain as the paper lists it: an entry that comes back right after another one (`A B A`)
+/// absorbs the one between, which was a correction made while working on it (re-facing a
+/// bearing that drifted, freeing a bumper), and counts it. Returns the folded chain and, for
+/// each entry of `full`, the index of the folded entry that holds it.
+pub fn fold_corrections(full: &[ChainEntry]) -> (Vec<ChainEntry>, Vec<usize>) {
+    let mut folded: Vec<ChainEntry> = Vec::new();
+    let mut map = Vec::with_capacity(full.len());
+    let same = |a: &ChainEntry, b: &ChainEntry| a.var == b.var && a.action == b.action;
+    for entry in full {
+        let n = folded.len();
+        if n >= 2 && same(&folded[n - 2], entry) {
+            let between = folded.pop().map_or(0, |b| b.corrections + 1);
+            let back = &mut folded[n - 2];
+            back.corrections += between;
+            back.goal = entry.goal.clone();
+            // What pointed at the folded entry now points at the one that absorbed it.
+            for slot in map.iter_mut().filter(|i| **i == n - 1) {
+                *slot = n - 2;
+            }
+            map.push(n - 2);
+        } else {
+            map.push(n);
+            folded.push(entry.clone());
+        }
+    }
+    (folded, map)
 }
 
 /// What a run reports; written as RON by `--report`, the same bytes for the same scenario.
@@ -207,9 +240,12 @@ pub struct Report {
     /// Steps of the turn-then-drive reference for this layout ([`crate::pick_and_place_reference`]),
     /// when the goal is one `ApproxGoal` whose tolerance it can use.
     pub reference_steps: Option<u64>,
-    /// The subgoal chain: one entry per change of active subgoal or action (a range and then a
-    /// tighter target on the same variable with the same action count as one).
+    /// The subgoal chain as the paper lists it, corrections folded into the entries they
+    /// correct ([`fold_corrections`]).
     pub chain: Vec<ChainEntry>,
+    /// Every change of active subgoal or action, as it happened (a range and then a tighter
+    /// target on the same variable with the same action count as one).
+    pub full_chain: Vec<ChainEntry>,
     /// The plan read as plain language: the distinct explanations, in order of first appearance.
     pub plan: Vec<String>,
     /// When there is no plan: why, one line per blocked branch.
@@ -260,6 +296,8 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
     let mut world = world;
     let options = PlanOptions {
         anti_orbit_tolerance: spec.control.anti_orbit_deg,
+        reach: spec.control.reach,
+        step_s: Some(spec.world.dt_s),
         ..PlanOptions::default()
     };
     let planner = Planner::with_options(model, options);
@@ -306,9 +344,11 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
                     let says = explain(model, &choice.proposal);
                     chain.push(ChainEntry {
                         step: world.step_count(),
+                        var: model.name(active.var).to_owned(),
                         goal,
                         action,
                         says,
+                        corrections: 0,
                     });
                 }
             }
@@ -322,6 +362,10 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
             gripper: world.gripper_centre(),
             entry,
         });
+    }
+    let (folded, map) = fold_corrections(&chain);
+    for point in &mut trace {
+        point.entry = point.entry.and_then(|i| map.get(i).copied());
     }
     let mut plan: Vec<String> = Vec::new();
     for entry in &chain {
@@ -343,7 +387,8 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
             }
             _ => None,
         },
-        chain,
+        chain: folded,
+        full_chain: chain,
         plan,
         why_not: why,
     };

@@ -74,10 +74,12 @@ fn the_learning_curve_measures_each_checkpoint_against_the_hand_written_model() 
 }
 
 /// Closing the loop: explore with the guided tour, learn, and run the canonical task with the
-/// learned model alone. It completes, and the planner pursues the same subgoals with the same
-/// actions, in the same order, as with the hand-written model: press the button first (the
-/// learned model has the object stop at the standing wall), then fetch the object, then bring it
-/// to the green location.
+/// learned model alone. It completes, and the planner approaches the same places in the same
+/// order as with the hand-written model: press the button first (the learned model has the
+/// object stop at the standing wall), then fetch the object, then bring it to the green
+/// location. The bearings it turns on between approaches may differ (a learned region can
+/// ask for a turn the hand-written one does not), so the approaches are compared: the entries
+/// on distances, the variables that declare a bearing.
 #[test]
 fn a_model_learned_from_the_guided_tour_completes_the_task_with_the_hand_written_chain() {
     let scenario = scenario();
@@ -99,12 +101,32 @@ fn a_model_learned_from_the_guided_tour_completes_the_task_with_the_hand_written
     let report = qcm_scenario::run(&with_learned).expect("runs").report;
     let text = qcm_scenario::chain_text(&report);
     assert!(report.success, "{}\n{text}", report.outcome);
-    let hand_chain = qcm_scenario::chain_signature(&scenario.model, &hand);
-    let learned_chain = qcm_scenario::chain_signature(&with_learned.model, &report);
-    assert!(
-        qcm_scenario::same_chain(&hand_chain, &learned_chain),
-        "hand: {hand_chain:?}\nlearned: {learned_chain:?}\n{text}"
+    let approaches = |model: &qcm_model::Model, report: &qcm_scenario::Report| -> Vec<String> {
+        qcm_scenario::chain_signature(model, report)
+            .into_iter()
+            .filter(|(var, _, _)| {
+                model
+                    .id(var)
+                    .is_some_and(|id| model.var(id).bearing.is_some())
+            })
+            .map(|(var, action, _)| format!("{var} {action}"))
+            .collect()
+    };
+    let hand_approaches = approaches(&scenario.model, &hand);
+    assert_eq!(
+        hand_approaches,
+        [
+            "dist_red drive = 0",
+            "dist_obj drive = 0",
+            "dist_obj_green drive = 0"
+        ]
+    );
+    assert_eq!(
+        approaches(&with_learned.model, &report),
+        hand_approaches,
+        "{text}"
     );
     // The first subgoal is the button's bearing, as in the paper's plan.
+    let learned_chain = qcm_scenario::chain_signature(&with_learned.model, &report);
     assert_eq!(learned_chain[0].0, "or_red", "{text}");
 }
