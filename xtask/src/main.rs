@@ -84,6 +84,32 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         seed: u64,
     },
+    /// Run a scenario on many random layouts and print the success rate per class of layout and
+    /// the steps against the wall-aware lower bound.
+    ///
+    /// Layout i depends only on the seed and i, so the same seed gives the same table and files on
+    /// any number of threads (RAYON_NUM_THREADS sets how many). Exit status: 0 when the sweep ran,
+    /// whatever its failures; 2 for bad input.
+    Sweep {
+        /// The scenario whose model, goal, world, control and step budget every layout uses.
+        scenario: PathBuf,
+        /// How many random layouts.
+        #[arg(long, default_value_t = 1000)]
+        layouts: usize,
+        /// Seed of the layouts.
+        #[arg(long, default_value_t = 1)]
+        seed: u64,
+        /// Write every layout's result to this file: CSV if it ends in .csv, else RON.
+        #[arg(long, value_name = "FILE")]
+        report: Option<PathBuf>,
+        /// Write each failed layout as a scenario file, DIR/NAME_layout_INDEX.ron, that
+        /// `cargo xtask run` reproduces (default: write none).
+        #[arg(long, value_name = "DIR")]
+        failures: Option<PathBuf>,
+        /// Also draw each failed run as DIR/NAME_layout_INDEX.svg (needs --failures).
+        #[arg(long, requires = "failures")]
+        svg: bool,
+    },
     /// Print the structural difference between two models.
     DiffModel {
         /// The reference model.
@@ -138,6 +164,21 @@ fn main() -> ExitCode {
             checkpoints,
             seed,
         } => done(curve(&scenario, &policies, &checkpoints, seed)),
+        Command::Sweep {
+            scenario,
+            layouts,
+            seed,
+            report,
+            failures,
+            svg,
+        } => done(sweep(
+            &scenario,
+            layouts,
+            seed,
+            report.as_deref(),
+            failures.as_deref(),
+            svg,
+        )),
         Command::DiffModel { a, b } => done(
             qcm_scenario::diff_files(&a, &b)
                 .map(|d| say(&d.to_string()))
@@ -226,6 +267,121 @@ fn curve(
             .map_err(|e| BadInput(e.into()))?;
     bar.finish_and_clear();
     say(&qcm_scenario::curve_table(&points));
+    Ok(())
+}
+
+fn sweep(
+    path: &Path,
+    n_layouts: usize,
+    seed: u64,
+    report: Option<&Path>,
+    failures: Option<&Path>,
+    svg: bool,
+) -> Result<(), BadInput> {
+    let scenario = qcm_scenario::Scenario::load(path).map_err(|e| BadInput(e.into()))?;
+    let inputs = [scenario.file.path.clone(), scenario.model_path.clone()];
+    if let Some(file) = report {
+        refuse_inputs(file, &inputs).map_err(BadInput)?;
+    }
+    let layouts = qcm_scenario::random_layouts(&scenario.file.spec.world, seed, n_layouts)
+        .map_err(|e| BadInput(e.into()))?;
+    let bar = indicatif::ProgressBar::new(n_layouts as u64);
+    bar.set_style(
+        indicatif::ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} layouts ({eta})")
+            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
+    );
+    bar.set_message(format!("sweeping {}", scenario.file.spec.name));
+    let results =
+        qcm_scenario::sweep(&scenario, &layouts, || bar.inc(1)).map_err(|e| BadInput(e.into()))?;
+    bar.finish_and_clear();
+    say(&format!(
+        "sweep of {} ({}), seed {seed}\n",
+        scenario.file.spec.name,
+        path.display()
+    ));
+    say(&qcm_scenario::sweep_table(&results));
+    if let Some(file) = report {
+        let text = if file.extension().is_some_and(|e| e == "csv") {
+            qcm_scenario::sweep_csv(&results)
+        } else {
+            qcm_scenario::sweep_ron(&results)
+        };
+        write(file, &text, "results")?;
+    }
+    if let Some(dir) = failures {
+        write_failures(&scenario, &results, path, seed, dir, svg, &inputs)?;
+    }
+    Ok(())
+}
+
+/// Writes each failed layout as a scenario file in `dir` (and its drawing, with `svg`), runs the
+/// written file again, and warns if it does not reproduce the sweep's result.
+fn write_failures(
+    scenario: &qcm_scenario::Scenario,
+    results: &[qcm_scenario::LayoutResult],
+    path: &Path,
+    seed: u64,
+    dir: &Path,
+    svg: bool,
+    inputs: &[PathBuf],
+) -> Result<(), BadInput> {
+    let failed: Vec<&qcm_scenario::LayoutResult> = results.iter().filter(|r| !r.success).collect();
+    if failed.is_empty() {
+        say("no failed layouts to write\n");
+        return Ok(());
+    }
+    std::fs::create_dir_all(dir)
+        .with_context(|| format!("cannot create {}", dir.display()))
+        .map_err(BadInput)?;
+    // The model path as the new files must name it: relative to their folder where there is a
+    // common root, else absolute.
+    let model = std::fs::canonicalize(&scenario.model_path)
+        .with_context(|| format!("cannot find {}", scenario.model_path.display()))
+        .map_err(BadInput)?;
+    let folder = std::fs::canonicalize(dir)
+        .with_context(|| format!("cannot find {}", dir.display()))
+        .map_err(BadInput)?;
+    let model = qcm_scenario::relative_path(&folder, &model).unwrap_or(model);
+    let origin = format!("`cargo xtask sweep {} --seed {seed}`", path.display());
+    for result in &failed {
+        let stem = qcm_scenario::layout_file_stem(scenario, result.index);
+        let file = dir.join(format!("{stem}.ron"));
+        refuse_inputs(&file, inputs).map_err(BadInput)?;
+        let text =
+            qcm_scenario::layout_scenario_ron(scenario, result, &model.to_string_lossy(), &origin);
+        std::fs::write(&file, text)
+            .with_context(|| format!("cannot write {}", file.display()))
+            .map_err(BadInput)?;
+        let again = qcm_scenario::Scenario::load(&file).map_err(|e| BadInput(e.into()))?;
+        let run = qcm_scenario::run(&again).map_err(|e| BadInput(e.into()))?;
+        if (run.report.success, run.report.steps) != (result.success, result.steps) {
+            eprintln!(
+                "warning: {} does not reproduce layout {}: {} after {} steps",
+                file.display(),
+                result.index,
+                run.report.outcome,
+                run.report.steps
+            );
+        }
+        if svg {
+            let drawing = dir.join(format!("{stem}.svg"));
+            refuse_inputs(&drawing, inputs).map_err(BadInput)?;
+            std::fs::write(&drawing, qcm_scenario::svg(&run))
+                .with_context(|| format!("cannot write {}", drawing.display()))
+                .map_err(BadInput)?;
+        }
+    }
+    let what = match (failed.len(), svg) {
+        (1, false) => "failed layout as a scenario",
+        (1, true) => "failed layout as a scenario and a drawing",
+        (_, false) => "failed layouts as scenarios",
+        (_, true) => "failed layouts as scenarios and drawings",
+    };
+    say(&format!(
+        "wrote {} {what} to {}\n",
+        failed.len(),
+        dir.display()
+    ));
     Ok(())
 }
 

@@ -18,16 +18,22 @@ mod curve;
 mod error;
 mod explore;
 mod file;
+mod layouts;
 mod learning;
 mod render;
 mod run;
 mod svg;
+mod sweep;
 
-pub use bound::{Reference, pick_and_place_reference};
+pub use bound::{Reference, pick_and_place_lower_bound, pick_and_place_reference};
 pub use curve::{CurvePoint, chain_signature, curve_table, learning_curve, same_chain};
 pub use error::ScenarioError;
 pub use explore::{Exploration, ExploreOptions, Policy, explore, schema_of};
 pub use file::{ControlSpec, GoalSpec, ScenarioFile, ScenarioSpec};
+pub use layouts::{
+    Clearances, LayoutClass, LayoutError, LayoutViolation, MAX_ATTEMPTS, check_layout, classify,
+    random_layout, random_layouts,
+};
 pub use learning::{
     diff_files, exploration_files, learn_files, learn_report, model_ron, schema_path_for,
 };
@@ -35,3 +41,7 @@ pub use qcm_learn::LearnOptions;
 pub use render::{chain_text, report_ron, summary};
 pub use run::{ChainEntry, Report, Run, Scenario, TracePoint, run};
 pub use svg::svg;
+pub use sweep::{
+    LayoutResult, layout_file_stem, layout_scenario_ron, relative_path, sweep, sweep_csv,
+    sweep_ron, sweep_table, with_layout,
+};
