@@ -51,7 +51,8 @@ fn repository_models_load() {
 fn pick_and_place_instantiates_the_pole_coordinate_graph_per_entity() {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/pick_and_place.ron");
     let model = qcm_model::load_file(&path).expect("model loads");
-    for entity in ["red", "obj", "green"] {
+    // The green location's graph is written out, with its wall; the others are instances.
+    for entity in ["red", "obj"] {
         let d_dist = model
             .id(&format!("d_dist_{entity}"))
             .expect("distance change");
@@ -68,6 +69,13 @@ fn pick_and_place_instantiates_the_pole_coordinate_graph_per_entity() {
         let dist = model.id(&format!("dist_{entity}")).expect("distance");
         assert_eq!(model.var(dist).bearing, model.id(&format!("or_{entity}")));
     }
+    let d_dist_green = model.id("d_dist_green").expect("distance change");
+    let green = model.relation_for(d_dist_green).expect("relation");
+    assert!(
+        green
+            .context_vars()
+            .contains(&model.id("wall_there").expect("wall"))
+    );
     let dot = model.to_dot();
     assert!(
         dot.contains("\"or_red\" -> \"d_dist_red\" [style=dashed];"),

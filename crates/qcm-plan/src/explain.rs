@@ -80,6 +80,18 @@ pub fn why_not(model: &Model, blocked: &Blocked) -> String {
                 model.name(r.target)
             )
         }
+        Reason::Conflict {
+            relation,
+            sign,
+            goal,
+        } => {
+            let r = &model.relations()[relation.index()];
+            format!(
+                "every operating region that makes `{}` {sign} breaks the goal {}, and nothing in the model restores it",
+                model.name(r.target),
+                goal.render(model)
+            )
+        }
         Reason::NoValue { var } => format!("there is no value for `{}`", model.name(*var)),
         Reason::ActionCannot { sign } => format!("action `{name}` cannot take the sign {sign}"),
         Reason::Loop => format!("`{name}` would depend on itself (loop cut)"),

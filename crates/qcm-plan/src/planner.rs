@@ -34,6 +34,21 @@ impl State {
     }
 }
 
+/// One traversal's inputs: the state, and the goal states that a subgoal must not break for
+/// good. It reads as the state.
+#[derive(Debug, Clone, Copy)]
+struct Walk<'a> {
+    state: &'a State,
+    goal: &'a [Subgoal],
+}
+
+impl std::ops::Deref for Walk<'_> {
+    type Target = State;
+    fn deref(&self) -> &State {
+        self.state
+    }
+}
+
 /// How a link of a chain was derived from the link before it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub enum Via {
@@ -143,6 +158,16 @@ pub enum Reason {
     Loop,
     /// The chain reached [`PlanOptions::max_depth`] links.
     TooDeep,
+    /// Every region that yields the needed sign breaks another goal state that the model could
+    /// not restore afterwards (a latch, a grip nothing releases): the goals conflict.
+    Conflict {
+        /// The relation.
+        relation: RelId,
+        /// The sign needed.
+        sign: Sign,
+        /// The goal state every way breaks.
+        goal: Subgoal,
+    },
     /// The target asks for a magnitude that a relation on signs cannot give (a value set by an
     /// instantaneous relation can only be steered to a sign).
     BeyondSigns,
@@ -248,12 +273,24 @@ impl<'m> Planner<'m> {
     }
 
     /// Algorithm 1: runs the reverse traversal from every goal state that does not hold yet.
+    ///
+    /// Goal states that the model cannot undo once they hold (a latch) are pursued first, in
+    /// the order given, then the others in the order given: what cannot be undone must not wait
+    /// for what it would disturb. The region a subgoal asks to enter is never one that breaks a
+    /// goal state the model could not restore afterwards: such goals conflict, and the branch
+    /// is reported as [`Reason::Conflict`].
     pub fn plan(&self, goal: &Goal, state: &State) -> Plan {
         let mut plan = Plan {
             attained: true,
             ..Plan::default()
         };
-        for goal_state in &goal.0 {
+        let walk = Walk {
+            state,
+            goal: &goal.0,
+        };
+        let (latched, rest): (Vec<&Subgoal>, Vec<&Subgoal>) =
+            goal.0.iter().partition(|g| self.cannot_undo(g));
+        for goal_state in latched.into_iter().chain(rest) {
             if self.holds(goal_state, state) {
                 continue;
             }
@@ -262,9 +299,77 @@ impl<'m> Planner<'m> {
                 subgoal: *goal_state,
                 via: Via::Goal,
             }];
-            self.reverse(&mut chain, state, &mut plan);
+            self.reverse(&mut chain, &walk, &mut plan);
         }
         plan
+    }
+
+    /// Whether the model can change `var` with this sign at all: some table of its change
+    /// relation yields it.
+    fn can_change(&self, var: VarId, sign: Sign) -> bool {
+        let Some(relation) = self
+            .model
+            .var(var)
+            .change
+            .and_then(|c| self.model.relation_for(c))
+        else {
+            return false;
+        };
+        relation.regions.iter().any(|r| r.table.can_yield(sign))
+            || relation
+                .otherwise
+                .as_ref()
+                .is_some_and(|t| t.can_yield(sign))
+    }
+
+    /// Whether a goal state on a sign-valued variable, once it holds, can never be left: no
+    /// table of the variable's change moves it away from the sign.
+    fn cannot_undo(&self, goal_state: &Subgoal) -> bool {
+        let Target::Sign(sign) = goal_state.target else {
+            return false;
+        };
+        let domain = self.model.signs_of(goal_state.var);
+        [Sign::Minus, Sign::Plus].into_iter().all(|away| {
+            let next = Sign::of(f64::from(sign.value() + away.value()));
+            !domain.contains(next) || next == sign || !self.can_change(goal_state.var, away)
+        }) && self.model.var(goal_state.var).kind == VarKind::Discrete
+    }
+
+    /// The goal state that a region's conditions break for good: one on a condition's variable
+    /// whose target the condition excludes, and from which the model cannot bring the variable
+    /// back.
+    fn breaks_for_good(
+        &self,
+        conditions: &[(VarId, Condition)],
+        goal: &[Subgoal],
+    ) -> Option<Subgoal> {
+        conditions.iter().find_map(|(k, condition)| {
+            goal.iter().copied().find(|g| {
+                if g.var != *k {
+                    return false;
+                }
+                match (condition, g.target) {
+                    (Condition::SignIn(signs), Target::Sign(want)) => {
+                        !signs.contains(want)
+                            && signs.iter().all(|s| {
+                                !self.can_change(*k, Sign::of(f64::from(want.value() - s.value())))
+                            })
+                    }
+                    (Condition::InRange(range), Target::Approx { value, tolerance }) => {
+                        let (lo, hi) = (value - tolerance, value + tolerance);
+                        let apart = hi < range.min() || lo > range.max();
+                        let back = Sign::of(value - range.nearest(value));
+                        apart && !self.model.var(*k).angle && !self.can_change(*k, back)
+                    }
+                    (Condition::InRange(range), Target::Range(want)) => {
+                        let apart = want.max() < range.min() || want.min() > range.max();
+                        let back = Sign::of(want.nearest(range.min()) - range.nearest(want.min()));
+                        apart && !self.model.var(*k).angle && !self.can_change(*k, back)
+                    }
+                    _ => false,
+                }
+            })
+        })
     }
 
     /// Whether a goal state holds in `state` (a change or action goal never "holds": it is a wish).
@@ -277,7 +382,7 @@ impl<'m> Planner<'m> {
     }
 
     /// Algorithm 2 (inverseGraph) from the last link of `chain`.
-    fn reverse(&self, chain: &mut Vec<Link>, state: &State, plan: &mut Plan) {
+    fn reverse(&self, chain: &mut Vec<Link>, state: &Walk<'_>, plan: &mut Plan) {
         let Some(&Link { subgoal, .. }) = chain.last() else {
             return;
         };
@@ -386,7 +491,7 @@ impl<'m> Planner<'m> {
         chain: &mut Vec<Link>,
         subgoal: Subgoal,
         via: Via,
-        state: &State,
+        state: &Walk<'_>,
         plan: &mut Plan,
     ) {
         chain.push(Link { subgoal, via });
@@ -410,7 +515,7 @@ impl<'m> Planner<'m> {
         var: VarId,
         change: VarId,
         desired: Sign,
-        state: &State,
+        state: &Walk<'_>,
         plan: &mut Plan,
     ) -> bool {
         let Some(bearing) = self.model.var(var).bearing else {
@@ -544,7 +649,7 @@ impl<'m> Planner<'m> {
 
     /// How far the fastest row of `var`'s change moves it in one control step, from the
     /// declared rates of the active region: the finest step a sign control can make.
-    fn step_turn(&self, var: VarId, state: &State) -> Option<f64> {
+    fn step_turn(&self, var: VarId, state: &Walk<'_>) -> Option<f64> {
         let step_s = self.options.step_s?;
         let relation = self.model.relation_for(self.model.var(var).change?)?;
         let RegionIdx::Listed(i) = relation.active(|k| state.get(k))? else {
@@ -566,7 +671,7 @@ impl<'m> Planner<'m> {
         relation: &Relation,
         region: RegionIdx,
         row: &[Sign],
-        state: &State,
+        state: &Walk<'_>,
     ) -> bool {
         let RegionIdx::Listed(i) = region else {
             return false;
@@ -600,7 +705,7 @@ impl<'m> Planner<'m> {
         k: VarId,
         relation: &Relation,
         row: &[Sign],
-        state: &State,
+        state: &Walk<'_>,
     ) -> Option<SignSet> {
         let r = self.model.relation_for(self.model.var(k).change?)?;
         let sub: Option<Vec<Sign>> = r
@@ -627,7 +732,7 @@ impl<'m> Planner<'m> {
         var: VarId,
         change: VarId,
         (from, to): (f64, f64),
-        state: &State,
+        state: &Walk<'_>,
         plan: &mut Plan,
     ) -> bool {
         let (Some(rel_id), Some(relation)) = (
@@ -683,7 +788,7 @@ impl<'m> Planner<'m> {
         conditions: &[(VarId, Condition)],
         relation: &Relation,
         row: &[Sign],
-        state: &State,
+        state: &Walk<'_>,
     ) -> f64 {
         let mut least: f64 = 1.0;
         for (k, condition) in conditions {
@@ -722,7 +827,7 @@ impl<'m> Planner<'m> {
         chain: &mut Vec<Link>,
         unmet: &[&(VarId, Condition)],
         via: Via,
-        state: &State,
+        state: &Walk<'_>,
         plan: &mut Plan,
     ) {
         for (ctx, condition) in unmet {
@@ -736,7 +841,13 @@ impl<'m> Planner<'m> {
 
     /// A desired sign on the target of a relation: Qinverse in the active region when it can give
     /// the sign, otherwise subgoals that move the state into a region that can (getContext).
-    fn through_relation(&self, chain: &mut Vec<Link>, sign: Sign, state: &State, plan: &mut Plan) {
+    fn through_relation(
+        &self,
+        chain: &mut Vec<Link>,
+        sign: Sign,
+        state: &Walk<'_>,
+        plan: &mut Plan,
+    ) {
         let Some(last) = chain.last().map(|l| l.subgoal.var) else {
             return;
         };
@@ -844,11 +955,21 @@ impl<'m> Planner<'m> {
         // One pass: each yielding region's unmet conditions are computed once; the key puts
         // regions that need the changing variable itself last, then regions from which the
         // value cannot go all the way to its target, then fewest unmet first.
+        let mut conflict = None;
         let best = relation
             .regions
             .iter()
             .enumerate()
             .filter(|(_, r)| r.table.can_yield(sign))
+            .filter(
+                |(_, r)| match self.breaks_for_good(&r.when.conditions, state.goal) {
+                    Some(goal) => {
+                        conflict = Some(goal);
+                        false
+                    }
+                    None => true,
+                },
+            )
             .map(|(idx, r)| (idx, r.when.unmet(|k| value(*k))))
             .min_by_key(|(_, unmet)| {
                 let stops = heading.is_some_and(|(x, from, to)| {
@@ -865,7 +986,13 @@ impl<'m> Planner<'m> {
                 .otherwise
                 .as_ref()
                 .is_some_and(|t| t.can_yield(sign));
-            let reason = if only_otherwise {
+            let reason = if let Some(goal) = conflict {
+                Reason::Conflict {
+                    relation: rel_id,
+                    sign,
+                    goal,
+                }
+            } else if only_otherwise {
                 Reason::OnlyOtherwiseYields {
                     relation: rel_id,
                     sign,

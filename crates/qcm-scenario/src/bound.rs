@@ -13,6 +13,21 @@ use qcm_sim::{World, WorldParams};
 
 use crate::layouts::segment_distance_m;
 
+/// The goal's tolerance when it is the pick-and-place task that the references and bounds price:
+/// one `ApproxGoal` bringing `dist_obj_green` to 0.
+pub(crate) fn pick_and_place_tolerance(goal: &[crate::GoalSpec]) -> Option<f64> {
+    match goal {
+        [
+            crate::GoalSpec::ApproxGoal {
+                var,
+                target,
+                tolerance,
+            },
+        ] if var == "dist_obj_green" && *target == 0.0 => Some(*tolerance),
+        _ => None,
+    }
+}
+
 /// The turn-then-drive reference for one layout.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Reference {

@@ -39,7 +39,7 @@ pub use learning::{
 };
 pub use qcm_learn::LearnOptions;
 pub use render::{chain_text, report_ron, summary};
-pub use run::{ChainEntry, Report, Run, Scenario, TracePoint, run};
+pub use run::{ChainEntry, Report, Run, Scenario, TracePoint, fold_corrections, run};
 pub use svg::svg;
 pub use sweep::{
     LayoutResult, layout_file_stem, layout_scenario_ron, relative_path, sweep, sweep_csv,

@@ -195,20 +195,32 @@ pub struct ChainEntry {
 }
 
 /// The chain as the paper lists it: an entry that comes back right after another one (`A B A`)
-/// absorbs the one between, which was a correction made while working on it (re-facing a
-/// bearing that drifted, freeing a bumper), and counts it. Returns the folded chain and, for
-/// each entry of `full`, the index of the folded entry that holds it.
+/// absorbs the one between when that one held for fewer steps than it did: a correction made
+/// while working on it (re-facing a bearing that drifted, freeing a bumper), which it counts.
+/// Returns the folded chain and, for each entry of `full`, the index of the folded entry that
+/// holds it.
 pub fn fold_corrections(full: &[ChainEntry]) -> (Vec<ChainEntry>, Vec<usize>) {
-    let mut folded: Vec<ChainEntry> = Vec::new();
+    // Steps each entry of `full` was active (the last one: until the run ended, unknown here).
+    let held: Vec<u64> = (0..full.len())
+        .map(|i| {
+            full.get(i + 1)
+                .map_or(1, |next| next.step.saturating_sub(full[i].step))
+        })
+        .collect();
+    // Each folded entry with the steps it held, corrections included.
+    let mut folded: Vec<(ChainEntry, u64)> = Vec::new();
     let mut map = Vec::with_capacity(full.len());
     let same = |a: &ChainEntry, b: &ChainEntry| a.var == b.var && a.action == b.action;
-    for entry in full {
+    for (entry, &steps) in full.iter().zip(&held) {
         let n = folded.len();
-        if n >= 2 && same(&folded[n - 2], entry) {
-            let between = folded.pop().map_or(0, |b| b.corrections + 1);
+        if n >= 2 && same(&folded[n - 2].0, entry) && folded[n - 1].1 < folded[n - 2].1 {
+            let Some((between, between_steps)) = folded.pop() else {
+                continue;
+            };
             let back = &mut folded[n - 2];
-            back.corrections += between;
-            back.goal = entry.goal.clone();
+            back.0.corrections += between.corrections + 1;
+            back.0.goal = entry.goal.clone();
+            back.1 += between_steps + steps;
             // What pointed at the folded entry now points at the one that absorbed it.
             for slot in map.iter_mut().filter(|i| **i == n - 1) {
                 *slot = n - 2;
@@ -216,10 +228,10 @@ pub fn fold_corrections(full: &[ChainEntry]) -> (Vec<ChainEntry>, Vec<usize>) {
             map.push(n - 2);
         } else {
             map.push(n);
-            folded.push(entry.clone());
+            folded.push((entry.clone(), steps));
         }
     }
-    (folded, map)
+    (folded.into_iter().map(|(entry, _)| entry).collect(), map)
 }
 
 /// What a run reports; written as RON by `--report`, the same bytes for the same scenario.
@@ -380,13 +392,9 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
         outcome: outcome.to_owned(),
         steps: world.step_count(),
         sim_seconds: world.time_s(),
-        reference_steps: match spec.goal.as_slice() {
-            // The reference is the simulator's task: the object to the green location.
-            [GoalSpec::ApproxGoal { var, tolerance, .. }] if var == "dist_obj_green" => {
-                Some(crate::pick_and_place_reference(&start, *tolerance).steps)
-            }
-            _ => None,
-        },
+        // The reference is the simulator's task: the object to the green location.
+        reference_steps: crate::bound::pick_and_place_tolerance(&spec.goal)
+            .map(|tolerance| crate::pick_and_place_reference(&start, tolerance).steps),
         chain: folded,
         full_chain: chain,
         plan,

@@ -15,7 +15,7 @@ use serde::Serialize;
 
 use crate::bound::pick_and_place_lower_bound;
 use crate::error::ScenarioError;
-use crate::file::{GoalSpec, ScenarioSpec};
+use crate::file::ScenarioSpec;
 use crate::layouts::{LayoutClass, classify};
 use crate::run::{Scenario, run};
 
@@ -48,16 +48,6 @@ pub fn with_layout(scenario: &Scenario, layout: Layout) -> Scenario {
     out
 }
 
-/// The goal's tolerance when it is the pick-and-place goal, which the bound knows how to price.
-fn pick_and_place_tolerance(spec: &ScenarioSpec) -> Option<f64> {
-    match spec.goal.as_slice() {
-        [GoalSpec::ApproxGoal { var, tolerance, .. }] if var == "dist_obj_green" => {
-            Some(*tolerance)
-        }
-        _ => None,
-    }
-}
-
 /// Runs layout `index` of a sweep.
 fn run_layout(
     scenario: &Scenario,
@@ -67,7 +57,7 @@ fn run_layout(
     let scenario = with_layout(scenario, layout);
     let spec = &scenario.file.spec;
     let outcome = run(&scenario)?;
-    let bound_steps = pick_and_place_tolerance(spec)
+    let bound_steps = crate::bound::pick_and_place_tolerance(&spec.goal)
         .map(|tolerance_m| pick_and_place_lower_bound(&outcome.start, tolerance_m).steps);
     let report = outcome.report;
     Ok(LayoutResult {

@@ -1,6 +1,8 @@
 //! Every scenario under `scenarios/` runs to completion and its subgoal chain is snapshot, one
-//! snapshot per file: adding a scenario adds a test. Broken scenarios under `tests/bad/` must
-//! fail to load with an error naming the file and position.
+//! snapshot per file: adding a scenario adds a test. The goal suite under `scenarios/goals/` is
+//! held to its names: an `unattainable_*` goal ends at once with a why-not, every other goal is
+//! attained. Broken scenarios under `tests/bad/` must fail to load with an error naming the file
+//! and position.
 
 use std::path::Path;
 
@@ -18,6 +20,9 @@ fn check(path: &Path) -> String {
     for line in &r.plan {
         out += &format!("- {line}\n");
     }
+    for line in &r.why_not {
+        out += &format!("why not: {line}\n");
+    }
     out
 }
 
@@ -30,11 +35,86 @@ fn scenario_chains() {
     });
 }
 
+/// The paper's orbit, on purpose: with neither face-first rule the robot circles the green
+/// location (the gripper winds around it more than once) and spends the budget; with the reach
+/// rule, the default, the same layout is attained.
+#[test]
+fn without_face_first_the_robot_orbits_as_in_the_paper() {
+    let path =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/failures/paper_orbit.ron");
+    let scenario = qcm_scenario::Scenario::load(&path).expect("loads");
+    let run = qcm_scenario::run(&scenario).expect("runs");
+    assert_eq!(run.report.outcome, "step budget spent");
+    let green = run.start.green();
+    let mut winding = 0.0;
+    for pair in run.trace.windows(2) {
+        let (a, b) = (pair[0].gripper - green, pair[1].gripper - green);
+        winding += a.perp_dot(b).atan2(a.dot(b));
+    }
+    let turns = winding.abs() / std::f64::consts::TAU;
+    assert!(turns > 1.0, "the gripper went {turns:.2} times around");
+    let mut reach = scenario.clone();
+    reach.file.spec.control.reach = true;
+    assert!(qcm_scenario::run(&reach).expect("runs").report.success);
+}
+
+#[test]
+fn failure_chains() {
+    insta::glob!("../../..", "scenarios/failures/*.ron", |path| {
+        insta::with_settings!({ omit_expression => true }, {
+            insta::assert_snapshot!(check(path));
+        });
+    });
+}
+
+#[test]
+fn goal_suite_chains() {
+    insta::glob!("../../..", "scenarios/goals/*.ron", |path| {
+        insta::with_settings!({ omit_expression => true }, {
+            insta::assert_snapshot!(check(path));
+        });
+    });
+}
+
+/// An attainable goal of the suite is attained; an unattainable one (its file is named
+/// `unattainable_*`) ends at step 0 with exit status 1's outcome, "no plan", and a why-not;
+/// no budget is burnt on a goal with no plan.
+#[test]
+fn the_goal_suite_is_attained_or_answered_at_once() {
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/goals");
+    let mut n_goals = 0;
+    for entry in std::fs::read_dir(folder).expect("goals folder") {
+        let path = entry.expect("entry").path();
+        let scenario = qcm_scenario::Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let r = qcm_scenario::run(&scenario)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .report;
+        let name = path
+            .file_name()
+            .and_then(|n| n.to_str())
+            .unwrap_or_default();
+        if name.starts_with("unattainable_") {
+            assert!(
+                !r.success && r.outcome == "no plan" && r.steps == 0 && !r.why_not.is_empty(),
+                "{name}: {}",
+                qcm_scenario::summary(&r)
+            );
+        } else {
+            assert!(r.success, "{name}: {}", qcm_scenario::summary(&r));
+        }
+        n_goals += 1;
+    }
+    assert!(n_goals >= 20, "the suite has {n_goals} goals");
+}
+
 #[test]
 fn every_repository_scenario_succeeds() {
     let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
     for entry in std::fs::read_dir(folder).expect("scenarios folder") {
         let path = entry.expect("entry").path();
+        if path.is_dir() {
+            continue;
+        }
         let scenario = qcm_scenario::Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let run = qcm_scenario::run(&scenario).unwrap_or_else(|e| panic!("{e}"));
         assert!(
