@@ -92,6 +92,9 @@ pub fn why_not(model: &Model, blocked: &Blocked) -> String {
                 goal.render(model)
             )
         }
+        Reason::OnLandmark => format!(
+            "`{name}` needs a region whose landmark the state sits on, which an earlier region owns, and nothing moves the state off it"
+        ),
         Reason::NoValue { var } => format!("there is no value for `{}`", model.name(*var)),
         Reason::ActionCannot { sign } => format!("action `{name}` cannot take the sign {sign}"),
         Reason::Loop => format!("`{name}` would depend on itself (loop cut)"),

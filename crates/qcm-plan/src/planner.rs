@@ -168,6 +168,9 @@ pub enum Reason {
         /// The goal state every way breaks.
         goal: Subgoal,
     },
+    /// The state meets every condition of the region that yields the sign, but sits on a
+    /// landmark that an earlier-listed region owns, and nothing moves it off.
+    OnLandmark,
     /// The target asks for a magnitude that a relation on signs cannot give (a value set by an
     /// instantaneous relation can only be steered to a sign).
     BeyondSigns,
@@ -190,6 +193,9 @@ pub struct Plan {
     pub proposals: Vec<Proposal>,
     /// Branches that found no action, loops among them.
     pub blocked: Vec<Blocked>,
+    /// Branches that need no action: a relation without parents yields the needed sign where
+    /// the state is (a reflex or a latch), so the world brings it about by itself.
+    pub waiting: Vec<Vec<Link>>,
     /// Whether every goal state holds.
     pub attained: bool,
 }
@@ -534,11 +540,28 @@ impl<'m> Planner<'m> {
             .table(region)
             .map(|t| t.inverse(desired))
             .unwrap_or_default();
-        if rows.is_empty()
-            || rows
-                .iter()
-                .all(|row| self.may_break(relation, region, row, state))
-        {
+        if rows.is_empty() {
+            return false;
+        }
+        // Facing pays only if the approach can go on once faced: where the state will be after
+        // the turn (predicted from the declared rates; the state now where they are missing),
+        // the approach must not undo a sign condition of its own region.
+        let faced = self.after_facing(bearing, state);
+        let at = Walk {
+            state: faced.as_ref().unwrap_or(state.state),
+            goal: state.goal,
+        };
+        let blocked_once_faced = relation.active(|k| at.get(k)).is_none_or(|faced_region| {
+            let faced_rows = relation
+                .table(faced_region)
+                .map(|t| t.inverse(desired))
+                .unwrap_or_default();
+            faced_rows.is_empty()
+                || faced_rows
+                    .iter()
+                    .all(|row| self.may_break(relation, faced_region, row, &at))
+        });
+        if blocked_once_faced {
             return false;
         }
         let tolerance = match self.options.anti_orbit_tolerance {
@@ -645,6 +668,65 @@ impl<'m> Planner<'m> {
             }
             _ => None,
         })
+    }
+
+    /// The state once `bearing` has been turned to 0 by the fastest row that turns it, predicted
+    /// from the declared rates: every value that row moves (at its declared rate) moves for as
+    /// long as the turn takes. `None` when the rates needed are not declared.
+    fn after_facing(&self, bearing: VarId, state: &Walk<'_>) -> Option<State> {
+        let now = wrap_deg(state.get(bearing)?);
+        let relation = self.model.relation_for(self.model.var(bearing).change?)?;
+        let RegionIdx::Listed(i) = relation.active(|k| state.get(k))? else {
+            return None;
+        };
+        let region = &relation.regions[i];
+        let (row, rate) = region
+            .table
+            .inverse(Sign::of(-now))
+            .into_iter()
+            .filter_map(|row| region.rate(&row).map(|r| (row, r.per_s)))
+            .max_by(|a, b| a.1.total_cmp(&b.1))?;
+        if rate <= 0.0 {
+            return None;
+        }
+        let seconds = now.abs() / rate;
+        let mut faced = state.state.clone();
+        for k in self.model.observed() {
+            let (Some(x), Some(change)) = (state.get(k), self.model.var(k).change) else {
+                continue;
+            };
+            let Some(r) = self.model.relation_for(change) else {
+                continue;
+            };
+            let Some(RegionIdx::Listed(j)) = r.active(|v| state.get(v)) else {
+                continue;
+            };
+            let sub: Option<Vec<Sign>> = r
+                .parents
+                .iter()
+                .map(|p| relation.parents.iter().position(|q| q == p).map(|j| row[j]))
+                .collect();
+            let Some(sub) = sub else {
+                continue;
+            };
+            let (Some(sign), Some(k_rate)) = (
+                r.regions[j].table.eval(&sub).and_then(|o| o.single()),
+                r.regions[j].rate(&sub),
+            ) else {
+                continue;
+            };
+            let moved = x + f64::from(sign.value()) * k_rate.per_s * seconds;
+            faced.set(
+                k,
+                if self.model.var(k).angle {
+                    wrap_deg(moved)
+                } else {
+                    moved
+                },
+            );
+        }
+        faced.set(bearing, 0.0);
+        Some(faced)
     }
 
     /// How far the fastest row of `var`'s change moves it in one control step, from the
@@ -910,6 +992,12 @@ impl<'m> Planner<'m> {
             order.sort_by(|a, b| room[*b].total_cmp(&room[*a]));
             rows = order.into_iter().map(|i| rows[i].clone()).collect();
         }
+        if rows.iter().any(Vec::is_empty) {
+            // A relation without parents that yields the sign where the state is: the world
+            // brings it about with no action (a reflex, a latch).
+            plan.waiting.push(chain.clone());
+            return;
+        }
         if !rows.is_empty() {
             // Each (parent, sign) once, however many rows ask for it.
             let mut asked: Vec<(VarId, Sign)> = Vec::new();
@@ -1013,7 +1101,59 @@ impl<'m> Planner<'m> {
             relation: rel_id,
             region: region_idx,
         };
+        if unmet.is_empty() {
+            // Every condition holds, yet the region is not the active one: the value sits on a
+            // landmark it shares with a region listed earlier, which owns the landmark (see
+            // `Relation::active`). The way in is off the landmark, into this region.
+            self.off_the_landmark(
+                chain,
+                &relation.regions[region_idx].when.conditions,
+                via,
+                state,
+                plan,
+            );
+            return;
+        }
         self.pursue(chain, &unmet, via, state, plan);
+    }
+
+    /// Subgoals that move values sitting on a landmark of `conditions` into the range beyond it:
+    /// the change of each such value gets the sign that leads inside. Where no value can be
+    /// moved so, the branch is blocked ([`Reason::OnLandmark`]).
+    fn off_the_landmark(
+        &self,
+        chain: &mut Vec<Link>,
+        conditions: &[(VarId, Condition)],
+        via: Via,
+        state: &Walk<'_>,
+        plan: &mut Plan,
+    ) {
+        let before = (plan.proposals.len(), plan.blocked.len(), plan.waiting.len());
+        for (k, condition) in conditions {
+            let (Condition::InRange(range), Some(x), Some(change)) =
+                (condition, state.get(*k), self.model.var(*k).change)
+            else {
+                continue;
+            };
+            let inward = if x == range.min() && range.max() > x {
+                Sign::Plus
+            } else if x == range.max() && range.min() < x {
+                Sign::Minus
+            } else {
+                continue;
+            };
+            let subgoal = Subgoal {
+                var: change,
+                target: Target::Sign(inward),
+            };
+            self.follow(chain, subgoal, via, state, plan);
+        }
+        if (plan.proposals.len(), plan.blocked.len(), plan.waiting.len()) == before {
+            plan.blocked.push(Blocked {
+                chain: chain.clone(),
+                reason: Reason::OnLandmark,
+            });
+        }
     }
 }
 

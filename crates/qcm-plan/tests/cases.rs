@@ -83,6 +83,9 @@ fn check(path: &Path) -> String {
     for b in &plan.blocked {
         out += &format!("blocked: {}\n", why_not(&model, b));
     }
+    for w in &plan.waiting {
+        out += &format!("waiting: {}\n", qcm_plan::render_chain(&model, w));
+    }
     out
 }
 

@@ -337,7 +337,8 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
             break;
         }
         let choice = controller.choose(model, &plan);
-        if choice.is_none() && !plan.blocked.is_empty() {
+        // Nothing to do and something blocked, with nothing the world does by itself: no plan.
+        if choice.is_none() && !plan.blocked.is_empty() && plan.waiting.is_empty() {
             outcome = "no plan";
             why = plan.blocked.iter().map(|b| why_not(model, b)).collect();
             break;
