@@ -23,10 +23,11 @@ fn bench_plan(c: &mut Criterion) {
         return;
     };
     let goal = Goal(vec![goal]);
+    // The run's options: the reach rule with the control period of the simulator.
     let planner = Planner::with_options(
         &model,
         PlanOptions {
-            anti_orbit_tolerance: Some(2.0),
+            step_s: Some(1.0 / 60.0),
             ..PlanOptions::default()
         },
     );
@@ -42,6 +43,7 @@ fn bench_plan(c: &mut Criterion) {
             "holding" => Some(holding),
             "red_pressed" => Some(pressed),
             "wall_there" => Some(wall),
+            "bumper" => Some(0.0),
             v if v.starts_with("or_") => Some(35.0),
             _ => Some(1.2),
         });

@@ -257,20 +257,42 @@ impl Default for PlanOptions {
 pub struct Planner<'m> {
     model: &'m Model,
     options: PlanOptions,
+    /// Per relation: the values the face-first check reads (its contexts, and those of the
+    /// changes of its sign conditions' variables), computed once.
+    face_reads: Vec<Vec<VarId>>,
 }
 
 impl<'m> Planner<'m> {
     /// A planner with default options.
     pub fn new(model: &'m Model) -> Planner<'m> {
-        Planner {
-            model,
-            options: PlanOptions::default(),
-        }
+        Planner::with_options(model, PlanOptions::default())
     }
 
     /// A planner with the given options.
     pub fn with_options(model: &'m Model, options: PlanOptions) -> Planner<'m> {
-        Planner { model, options }
+        let face_reads = model
+            .relations()
+            .iter()
+            .map(|relation| {
+                let mut reads = relation.context_vars();
+                for (k, condition) in relation.regions.iter().flat_map(|r| &r.when.conditions) {
+                    let change = model.var(*k).change.and_then(|c| model.relation_for(c));
+                    if let (Condition::SignIn(_), Some(r)) = (condition, change) {
+                        for v in r.context_vars() {
+                            if !reads.contains(&v) {
+                                reads.push(v);
+                            }
+                        }
+                    }
+                }
+                reads
+            })
+            .collect();
+        Planner {
+            model,
+            options,
+            face_reads,
+        }
     }
 
     /// The model planned over.
@@ -543,27 +565,6 @@ impl<'m> Planner<'m> {
         if rows.is_empty() {
             return false;
         }
-        // Facing pays only if the approach can go on once faced: where the state will be after
-        // the turn (predicted from the declared rates; the state now where they are missing),
-        // the approach must not undo a sign condition of its own region.
-        let faced = self.after_facing(bearing, state);
-        let at = Walk {
-            state: faced.as_ref().unwrap_or(state.state),
-            goal: state.goal,
-        };
-        let blocked_once_faced = relation.active(|k| at.get(k)).is_none_or(|faced_region| {
-            let faced_rows = relation
-                .table(faced_region)
-                .map(|t| t.inverse(desired))
-                .unwrap_or_default();
-            faced_rows.is_empty()
-                || faced_rows
-                    .iter()
-                    .all(|row| self.may_break(relation, faced_region, row, &at))
-        });
-        if blocked_once_faced {
-            return false;
-        }
         let tolerance = match self.options.anti_orbit_tolerance {
             Some(tolerance) => tolerance,
             None if self.options.reach => {
@@ -622,6 +623,33 @@ impl<'m> Planner<'m> {
         if self.holds(&face, state) {
             return false;
         }
+        // Facing pays only if the approach can go on once faced: where the state will be after
+        // the turn (predicted from the declared rates; the state now where they are missing),
+        // the approach must not undo a sign condition of its own region.
+        // Only the values the check reads are predicted.
+        let reads = self
+            .model
+            .relation_id_for(change)
+            .and_then(|id| self.face_reads.get(id.index()))
+            .map_or(&[][..], Vec::as_slice);
+        let faced = self.after_facing(bearing, reads, state);
+        let at = Walk {
+            state: faced.as_ref().unwrap_or(state.state),
+            goal: state.goal,
+        };
+        let blocked_once_faced = relation.active(|k| at.get(k)).is_none_or(|faced_region| {
+            let faced_rows = relation
+                .table(faced_region)
+                .map(|t| t.inverse(desired))
+                .unwrap_or_default();
+            faced_rows.is_empty()
+                || faced_rows
+                    .iter()
+                    .all(|row| self.may_break(relation, faced_region, row, &at))
+        });
+        if blocked_once_faced {
+            return false;
+        }
         self.follow(chain, face, Via::AntiOrbit, state, plan);
         true
     }
@@ -671,9 +699,10 @@ impl<'m> Planner<'m> {
     }
 
     /// The state once `bearing` has been turned to 0 by the fastest row that turns it, predicted
-    /// from the declared rates: every value that row moves (at its declared rate) moves for as
-    /// long as the turn takes. `None` when the rates needed are not declared.
-    fn after_facing(&self, bearing: VarId, state: &Walk<'_>) -> Option<State> {
+    /// from the declared rates: each of the `needed` values that row moves (at its declared
+    /// rate) moves for as long as the turn takes; the others are left as they are. `None` when
+    /// the rates needed are not declared.
+    fn after_facing(&self, bearing: VarId, needed: &[VarId], state: &Walk<'_>) -> Option<State> {
         let now = wrap_deg(state.get(bearing)?);
         let relation = self.model.relation_for(self.model.var(bearing).change?)?;
         let RegionIdx::Listed(i) = relation.active(|k| state.get(k))? else {
@@ -691,7 +720,7 @@ impl<'m> Planner<'m> {
         }
         let seconds = now.abs() / rate;
         let mut faced = state.state.clone();
-        for k in self.model.observed() {
+        for &k in needed {
             let (Some(x), Some(change)) = (state.get(k), self.model.var(k).change) else {
                 continue;
             };
