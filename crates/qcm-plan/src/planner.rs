@@ -808,6 +808,35 @@ impl<'m> Planner<'m> {
             })
     }
 
+    /// How fast `k` changes under `row` of `relation` (mapped by parent as in [`Self::effect`]):
+    /// 0 where it does not change, its declared rate where it does, infinite where the rate is
+    /// not declared.
+    fn rate_of(&self, k: VarId, relation: &Relation, row: &[Sign], state: &Walk<'_>) -> f64 {
+        let Some(effect) = self.effect(k, relation, row, state) else {
+            return f64::INFINITY;
+        };
+        if effect == SignSet::from(Sign::Zero) {
+            return 0.0;
+        }
+        let rate = self
+            .model
+            .var(k)
+            .change
+            .and_then(|c| self.model.relation_for(c))
+            .and_then(|r| {
+                let RegionIdx::Listed(i) = r.active(|v| state.get(v))? else {
+                    return None;
+                };
+                let sub: Option<Vec<Sign>> = r
+                    .parents
+                    .iter()
+                    .map(|p| relation.parents.iter().position(|q| q == p).map(|j| row[j]))
+                    .collect();
+                r.regions[i].rate(&sub?)
+            });
+        rate.map_or(f64::INFINITY, |r| r.per_s)
+    }
+
     /// The signs `k` may change with under `row` of `relation` (mapped to the parents of `k`'s
     /// change relation by variable), in that relation's active region; `None` when the model
     /// does not say.
@@ -1017,8 +1046,29 @@ impl<'m> Planner<'m> {
                         .min(self.room(entering, relation, row, state))
                 })
                 .collect();
+            // Approaching a distance that declares a bearing, a row that turns the bearing fast
+            // (swinging a carried load round) loses the straight line the reach rule faced
+            // along: the rows that move the bearing least come first (by its declared rate
+            // under each row; where a rate is missing this criterion says nothing).
+            let bearing = match self.model.var(last).kind {
+                VarKind::Change { of } => self.model.var(of).bearing,
+                _ => None,
+            };
+            let swing: Vec<f64> = rows
+                .iter()
+                .map(|row| bearing.map_or(0.0, |b| self.rate_of(b, relation, row, state)))
+                .collect();
+            let swing = if swing.iter().all(|r| r.is_finite()) {
+                swing
+            } else {
+                vec![0.0; rows.len()]
+            };
             let mut order: Vec<usize> = (0..rows.len()).collect();
-            order.sort_by(|a, b| room[*b].total_cmp(&room[*a]));
+            order.sort_by(|a, b| {
+                swing[*a]
+                    .total_cmp(&swing[*b])
+                    .then(room[*b].total_cmp(&room[*a]))
+            });
             rows = order.into_iter().map(|i| rows[i].clone()).collect();
         }
         if rows.iter().any(Vec::is_empty) {
