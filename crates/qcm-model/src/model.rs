@@ -168,6 +168,14 @@ impl Relation {
             .or(self.otherwise.as_ref().map(|_| RegionIdx::Otherwise))
     }
 
+    /// A listed region by index (`None` for [`RegionIdx::Otherwise`], which has no conditions).
+    pub fn region(&self, region: RegionIdx) -> Option<&Region> {
+        match region {
+            RegionIdx::Listed(i) => self.regions.get(i),
+            RegionIdx::Otherwise => None,
+        }
+    }
+
     /// The truth table of a region.
     pub fn table(&self, region: RegionIdx) -> Option<&TruthTable> {
         match region {
@@ -218,6 +226,11 @@ impl Model {
     /// Every relation.
     pub fn relations(&self) -> &[Relation] {
         &self.relations
+    }
+
+    /// A relation by id.
+    pub fn relation(&self, id: RelId) -> &Relation {
+        &self.relations[id.0]
     }
 
     /// A variable by id.

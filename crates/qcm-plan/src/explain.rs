@@ -3,7 +3,7 @@
 use qcm_model::{Model, RegionIdx};
 
 use crate::goal::{Subgoal, Target};
-use crate::planner::{Blocked, Link, Proposal, Reason, Via};
+use crate::plan::{Blocked, Link, Proposal, Reason, Via};
 
 /// The phrase for reaching one subgoal: the model's `says` for the variable, or the subgoal itself.
 pub fn phrase(model: &Model, subgoal: &Subgoal) -> String {
@@ -67,14 +67,14 @@ pub fn why_not(model: &Model, blocked: &Blocked) -> String {
     let reason = match &blocked.reason {
         Reason::NoRelation => format!("nothing in the model changes `{name}`"),
         Reason::NoRegionYields { relation, sign } => {
-            let r = &model.relations()[relation.index()];
+            let r = &model.relation(*relation);
             format!(
                 "no operating region of `{}` makes it {sign}",
                 model.name(r.target)
             )
         }
         Reason::OnlyOtherwiseYields { relation, sign } => {
-            let r = &model.relations()[relation.index()];
+            let r = &model.relation(*relation);
             format!(
                 "only the `otherwise` part of `{}` makes it {sign}, and it names no region to aim at",
                 model.name(r.target)
@@ -85,7 +85,7 @@ pub fn why_not(model: &Model, blocked: &Blocked) -> String {
             sign,
             goal,
         } => {
-            let r = &model.relations()[relation.index()];
+            let r = &model.relation(*relation);
             format!(
                 "every operating region that makes `{}` {sign} breaks the goal {}, and nothing in the model restores it",
                 model.name(r.target),
@@ -110,31 +110,37 @@ pub fn why_not(model: &Model, blocked: &Blocked) -> String {
 
 /// A link's justification: the relation and region it went through, for reports.
 pub fn render_via(model: &Model, link: &Link) -> String {
-    let relation_name =
-        |r: qcm_model::RelId| model.name(model.relations()[r.index()].target).to_owned();
+    let relation_name = |r: qcm_model::RelId| model.name(model.relation(r).target).to_owned();
+    let region_name = |region: RegionIdx| match region {
+        RegionIdx::Listed(i) => format!("region {}", i + 1),
+        RegionIdx::Otherwise => "otherwise".to_owned(),
+    };
     match link.via {
         Via::Goal => "goal".to_owned(),
         Via::Change => "change".to_owned(),
         Via::AntiOrbit => "face first".to_owned(),
-        Via::Inverse { relation, region } => match region {
-            RegionIdx::Listed(i) => {
-                format!("inverse of {} region {}", relation_name(relation), i + 1)
-            }
-            RegionIdx::Otherwise => format!("inverse of {} otherwise", relation_name(relation)),
-        },
-        Via::Context { relation, region } => format!(
-            "context of {} region {}",
-            relation_name(relation),
-            region + 1
-        ),
+        Via::Inverse { relation, region } => {
+            format!(
+                "inverse of {} {}",
+                relation_name(relation),
+                region_name(region)
+            )
+        }
+        Via::Context { relation, region } => {
+            format!(
+                "context of {} {}",
+                relation_name(relation),
+                region_name(region)
+            )
+        }
         Via::Ahead {
             relation,
             region,
             at,
         } => format!(
-            "ahead: to pass {at}, context of {} region {}",
+            "ahead: to pass {at}, context of {} {}",
             relation_name(relation),
-            region + 1
+            region_name(region)
         ),
     }
 }

@@ -12,11 +12,23 @@
 //! robot, entity or world. It holds no state between calls; the plan is recomputed from the state
 //! each control step. Choosing among proposals is the controller's job, not this crate's.
 
+//!
+//! Where to read: `planner.rs` is Algorithms 1 and 2 (the traversal, Qinverse, getContext);
+//! `plan.rs` what a plan holds; `reach.rs` the face-first rules (the reach rule and the paper's
+//! anti-orbit rule); `ahead.rs` the look-ahead and row room that learned models need;
+//! `conflict.rs` the goal states that latch or conflict; `explain.rs` the plain-language
+//! renderings.
+
+mod ahead;
+mod conflict;
 mod explain;
 mod goal;
+mod plan;
 mod planner;
+mod reach;
 
 pub use explain::{explain, phrase, render_chain, render_via, why_not};
 pub use goal::{Goal, GoalError, Subgoal, Target};
-pub use planner::{Blocked, Link, Plan, PlanOptions, Planner, Proposal, Reason, State, Via};
+pub use plan::{Blocked, Link, Plan, PlanOptions, Proposal, Reason, State, Via};
+pub use planner::Planner;
 pub use qcm_model::wrap_deg;

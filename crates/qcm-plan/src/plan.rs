@@ -1,0 +1,249 @@
+//! What the planner returns: plans, proposals with their chains, blocked branches and why, and
+//! the state and options the traversal reads.
+
+use qcm_algebra::Sign;
+use qcm_model::{Model, RegionIdx, RelId, VarId};
+
+use crate::goal::{Subgoal, Target};
+
+/// Current values of the observed variables, indexed by [`VarId::index`].
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct State {
+    values: Vec<Option<f64>>,
+}
+
+impl State {
+    /// A state with a value for every observed variable that `value` knows by name.
+    pub fn from_fn(model: &Model, mut value: impl FnMut(&str) -> Option<f64>) -> State {
+        let mut values = vec![None; model.variables().len()];
+        for id in model.observed() {
+            values[id.index()] = value(model.name(id));
+        }
+        State { values }
+    }
+
+    /// The value of a variable, if known.
+    pub fn get(&self, id: VarId) -> Option<f64> {
+        self.values.get(id.index()).copied().flatten()
+    }
+
+    /// Sets the value of a variable.
+    pub fn set(&mut self, id: VarId, value: f64) {
+        if let Some(slot) = self.values.get_mut(id.index()) {
+            *slot = Some(value);
+        }
+    }
+}
+
+/// One traversal's inputs: the state, and the goal states that a subgoal must not break for
+/// good. It reads as the state.
+#[derive(Debug, Clone, Copy)]
+pub(crate) struct Walk<'a> {
+    pub(crate) state: &'a State,
+    pub(crate) goal: &'a [Subgoal],
+}
+
+impl std::ops::Deref for Walk<'_> {
+    type Target = State;
+    fn deref(&self) -> &State {
+        self.state
+    }
+}
+
+/// How a link of a chain was derived from the link before it.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum Via {
+    /// The original goal state.
+    Goal,
+    /// One step up from a value to its change: to reach the target the value must move this way.
+    Change,
+    /// The inverse of the active truth table of a relation (the paper's Qinverse).
+    Inverse {
+        /// The relation.
+        relation: RelId,
+        /// Its active region.
+        region: RegionIdx,
+    },
+    /// A condition of the operating region where the relation yields the needed sign (the
+    /// paper's getContext): the state must first move into that region.
+    Context {
+        /// The relation.
+        relation: RelId,
+        /// The region to enter.
+        region: RegionIdx,
+    },
+    /// Face the target before approaching it (the reach rule, or the paper's anti-orbit rule), from the distance's
+    /// declared bearing.
+    AntiOrbit,
+    /// A condition of the operating region that lets the value pass a landmark on its own axis
+    /// between it and its target: where the value stands now the change has the needed sign, but
+    /// beyond `at` (other values as they are) it would not, so the way is cleared first.
+    Ahead {
+        /// The change relation.
+        relation: RelId,
+        /// The region that lets the value pass.
+        region: RegionIdx,
+        /// The landmark the value could not pass otherwise.
+        at: f64,
+    },
+}
+
+/// One link of a subgoal chain.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Link {
+    /// The subgoal.
+    pub subgoal: Subgoal,
+    /// How it follows from the previous link.
+    pub via: Via,
+}
+
+/// An action sign the planner proposes, with the chain from the original goal down to it: its explanation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Proposal {
+    /// The action variable.
+    pub action: VarId,
+    /// The sign proposed for it.
+    pub sign: Sign,
+    /// From the original goal state (first) to the action (last).
+    pub chain: Vec<Link>,
+}
+
+impl Proposal {
+    /// The deepest subgoal on an observed value: what the action is working on now (the entry
+    /// of the paper's list of subgoals).
+    pub fn active_subgoal(&self, model: &Model) -> Subgoal {
+        self.chain
+            .iter()
+            .rev()
+            .map(|l| l.subgoal)
+            .find(|s| s.is_on_value(model))
+            .or(self.chain.first().map(|l| l.subgoal))
+            .unwrap_or(Subgoal {
+                var: self.action,
+                target: Target::Sign(self.sign),
+            })
+    }
+}
+
+/// Why a branch of the traversal found no action.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Reason {
+    /// Nothing in the model changes this variable.
+    NoRelation,
+    /// No operating region of the relation yields the needed sign deterministically.
+    NoRegionYields {
+        /// The relation.
+        relation: RelId,
+        /// The sign needed.
+        sign: Sign,
+    },
+    /// Only the `otherwise` part of the context space yields the sign, and it is not a region a
+    /// planner can aim at.
+    OnlyOtherwiseYields {
+        /// The relation.
+        relation: RelId,
+        /// The sign needed.
+        sign: Sign,
+    },
+    /// The state has no value for a variable the traversal needs.
+    NoValue {
+        /// The variable.
+        var: VarId,
+    },
+    /// The action cannot take the sign.
+    ActionCannot {
+        /// The sign needed.
+        sign: Sign,
+    },
+    /// The subgoal is already on the chain: following it again would loop.
+    Loop,
+    /// The chain reached [`PlanOptions::max_depth`] links.
+    TooDeep,
+    /// Every region that yields the needed sign breaks another goal state that the model could
+    /// not restore afterwards (a latch, a grip nothing releases): the goals conflict.
+    Conflict {
+        /// The relation.
+        relation: RelId,
+        /// The sign needed.
+        sign: Sign,
+        /// The goal state every way breaks.
+        goal: Subgoal,
+    },
+    /// The state meets every condition of the region that yields the sign, but sits on a
+    /// landmark that an earlier-listed region owns, and nothing moves it off.
+    OnLandmark,
+    /// The target asks for a magnitude that a relation on signs cannot give (a value set by an
+    /// instantaneous relation can only be steered to a sign).
+    BeyondSigns,
+}
+
+/// A branch of the traversal that ended without an action.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Blocked {
+    /// From the original goal state to the subgoal that could not be served.
+    pub chain: Vec<Link>,
+    /// Why.
+    pub reason: Reason,
+}
+
+/// What the planner returns for one state: the proposals of every goal state not yet attained.
+#[derive(Debug, Clone, PartialEq, Default)]
+pub struct Plan {
+    /// Proposed actions, in traversal order: goal states in order, region conditions in the order
+    /// the model lists them.
+    pub proposals: Vec<Proposal>,
+    /// Branches that found no action, loops among them.
+    pub blocked: Vec<Blocked>,
+    /// Branches that need no action: a relation without parents yields the needed sign where
+    /// the state is (a reflex or a latch), so the world brings it about by itself.
+    pub waiting: Vec<Vec<Link>>,
+    /// Whether every goal state holds.
+    pub attained: bool,
+}
+
+impl Plan {
+    /// Records a branch that found no action.
+    pub(crate) fn block(&mut self, chain: &[Link], reason: Reason) {
+        self.blocked.push(Blocked {
+            chain: chain.to_vec(),
+            reason,
+        });
+    }
+}
+
+/// Options of the traversal.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct PlanOptions {
+    /// The paper's anti-orbit rule: before approaching a distance that declares a `bearing`, face
+    /// it to within this many units of the bearing (degrees for an orientation). `None`: off
+    /// (the default). When set, it replaces [`PlanOptions::reach`].
+    pub anti_orbit_tolerance: Option<f64>,
+    /// The principled answer to the orbit problem (the default): a distance that declares a
+    /// `bearing` is a pair of polar coordinates of one point, and driving on along the heading
+    /// brings the distance no lower than `d * |sin(bearing)|`, the offset of the point from the
+    /// line. So before the distance is approached, the bearing is brought to within
+    /// `asin(b / 2d)` of 0, where `b` is the largest distance the target accepts, as soon as the
+    /// line misses the target by more than `b` (aiming at half of it and accepting all of it is
+    /// the hysteresis that keeps the robot from correcting every step); no closer than
+    /// half the turn one control step makes (from the bearing's rate and [`PlanOptions::step_s`]).
+    /// Along a straight line `d * sin(bearing)` does not change, so once faced the robot drives
+    /// on without correcting. `false` with no anti-orbit tolerance: the distance is approached
+    /// at whatever bearing it has (the paper's orbit).
+    pub reach: bool,
+    /// The control period in seconds, for the finest bearing the reach rule asks for (`None`:
+    /// no floor).
+    pub step_s: Option<f64>,
+    /// Longest chain followed before the branch is cut as a loop (default 64).
+    pub max_depth: usize,
+}
+
+impl Default for PlanOptions {
+    fn default() -> Self {
+        PlanOptions {
+            anti_orbit_tolerance: None,
+            reach: true,
+            step_s: None,
+            max_depth: 64,
+        }
+    }
+}

@@ -1,0 +1,323 @@
+//! The reach rule (the principled answer to the orbit problem) and the paper's anti-orbit rule:
+//! face a distance's bearing before approaching it, and what rates say about a row's effects.
+
+use qcm_algebra::{Condition, Sign, SignSet};
+use qcm_model::{RegionIdx, Relation, VarId, wrap_deg};
+
+use crate::goal::{Subgoal, Target};
+use crate::plan::{Link, Plan, State, Via, Walk};
+use crate::planner::Planner;
+
+impl<'m> Planner<'m> {
+    /// Face before approaching (the anti-orbit rule, or the reach rule of
+    /// [`PlanOptions::reach`]): when `var` is about to be decreased by the active region of its
+    /// change (the robot would drive at it) and declares a bearing that no link of the chain is
+    /// about yet, the bearing must first be within a tolerance of 0. Returns whether it took over
+    /// the branch.
+    ///
+    /// Facing is skipped where the approach itself may undo a sign condition of the region it
+    /// works in (the change relation of that condition's variable, for the approach's row, may
+    /// move it out of the condition): near what blocks the way, turning to face would only turn
+    /// back into it, so the approach goes on at the bearing it has and slides along.
+    pub(crate) fn face_first(
+        &self,
+        chain: &mut Vec<Link>,
+        var: VarId,
+        change: VarId,
+        desired: Sign,
+        state: &Walk<'_>,
+        plan: &mut Plan,
+    ) -> bool {
+        let Some(bearing) = self.model.var(var).bearing else {
+            return false;
+        };
+        if desired != Sign::Minus || chain.iter().any(|l| l.subgoal.var == bearing) {
+            return false;
+        }
+        let Some(relation) = self.model.relation_for(change) else {
+            return false;
+        };
+        let Some(region) = relation.active(|k| state.get(k)) else {
+            return false;
+        };
+        let rows = relation
+            .table(region)
+            .map(|t| t.inverse(desired))
+            .unwrap_or_default();
+        if rows.is_empty() {
+            return false;
+        }
+        let tolerance = match self.options.anti_orbit_tolerance {
+            Some(tolerance) => tolerance,
+            None if self.options.reach => {
+                let Some(link) = chain.last() else {
+                    return false;
+                };
+                // The offset of the point from the line is measured from the robot: of the
+                // distances that declare this bearing, the farthest is the robot's own (a point
+                // carried ahead of it, such as a held load, is nearer the target).
+                let Some(d) = self
+                    .model
+                    .observed()
+                    .filter(|k| *k == var || self.model.var(*k).bearing == Some(bearing))
+                    .filter_map(|k| state.get(k))
+                    .reduce(f64::max)
+                else {
+                    return false;
+                };
+                let reach = match link.subgoal.target {
+                    Target::Approx { value, tolerance } => value + tolerance,
+                    Target::Range(range) => range.max(),
+                    Target::Sign(_) => return false,
+                };
+                // Where the distance is a condition of a region to enter that also bounds the
+                // bearing (the gripper reaches only what is ahead), the line must pass within
+                // the distance at the largest bearing that region allows.
+                let reach = match self.arrival_bearing(link.via, bearing) {
+                    Some(arrival_deg) => reach * arrival_deg.to_radians().sin(),
+                    None => reach,
+                };
+                if reach >= d {
+                    return false;
+                }
+                // Accept a line that passes within the reach (or a bearing as fine as one
+                // control step can set); aim, when facing, at half the reach. The gap between
+                // the two is the hysteresis that keeps the robot from correcting every step.
+                let floor = self.step_turn(bearing, state).unwrap_or(0.0) / 2.0;
+                let Some(now) = state.get(bearing) else {
+                    return false;
+                };
+                let off_line = d * wrap_deg(now).to_radians().sin().abs();
+                if off_line <= reach || wrap_deg(now).abs() <= floor {
+                    return false;
+                }
+                (reach.max(0.0) / 2.0 / d).asin().to_degrees().max(floor)
+            }
+            None => return false,
+        };
+        let face = Subgoal {
+            var: bearing,
+            target: Target::Approx {
+                value: 0.0,
+                tolerance,
+            },
+        };
+        if self.holds(&face, state) {
+            return false;
+        }
+        // Facing pays only if the approach can go on once faced: where the state will be after
+        // the turn (predicted from the declared rates; the state now where they are missing),
+        // the approach must not undo a sign condition of its own region.
+        // Only the values the check reads are predicted.
+        let reads = self
+            .model
+            .relation_id_for(change)
+            .and_then(|id| self.face_reads.get(id.index()))
+            .map_or(&[][..], Vec::as_slice);
+        let faced = self.after_facing(bearing, reads, state);
+        let at = Walk {
+            state: faced.as_ref().unwrap_or(state.state),
+            goal: state.goal,
+        };
+        let blocked_once_faced = relation.active(|k| at.get(k)).is_none_or(|faced_region| {
+            let faced_rows = relation
+                .table(faced_region)
+                .map(|t| t.inverse(desired))
+                .unwrap_or_default();
+            faced_rows.is_empty()
+                || faced_rows
+                    .iter()
+                    .all(|row| self.may_break(relation, faced_region, row, &at))
+        });
+        if blocked_once_faced {
+            return false;
+        }
+        self.follow(chain, face, Via::AntiOrbit, state, plan);
+        true
+    }
+
+    /// The largest bearing, in degrees, at which the region that `via` enters holds, when it
+    /// bounds `bearing` by a range around 0.
+    pub(crate) fn arrival_bearing(&self, via: Via, bearing: VarId) -> Option<f64> {
+        let (Via::Context { relation, region }
+        | Via::Ahead {
+            relation, region, ..
+        }) = via
+        else {
+            return None;
+        };
+        let region = self.model.relation(relation).region(region)?;
+        region.when.conditions.iter().find_map(|(k, c)| match c {
+            Condition::InRange(range) if *k == bearing && range.contains(0.0) => {
+                Some(range.min().abs().min(range.max().abs()).min(90.0))
+            }
+            _ => None,
+        })
+    }
+
+    /// The state once `bearing` has been turned to 0 by the fastest row that turns it, predicted
+    /// from the declared rates: each of the `needed` values that row moves (at its declared
+    /// rate) moves for as long as the turn takes; the others are left as they are. `None` when
+    /// the rates needed are not declared.
+    pub(crate) fn after_facing(
+        &self,
+        bearing: VarId,
+        needed: &[VarId],
+        state: &Walk<'_>,
+    ) -> Option<State> {
+        let now = wrap_deg(state.get(bearing)?);
+        let relation = self.model.relation_for(self.model.var(bearing).change?)?;
+        let RegionIdx::Listed(i) = relation.active(|k| state.get(k))? else {
+            return None;
+        };
+        let region = &relation.regions[i];
+        let (row, rate) = region
+            .table
+            .inverse(Sign::of(-now))
+            .into_iter()
+            .filter_map(|row| region.rate(&row).map(|r| (row, r.per_s)))
+            .max_by(|a, b| a.1.total_cmp(&b.1))?;
+        if rate <= 0.0 {
+            return None;
+        }
+        let seconds = now.abs() / rate;
+        let mut faced = state.state.clone();
+        for &k in needed {
+            let (Some(x), Some(change)) = (state.get(k), self.model.var(k).change) else {
+                continue;
+            };
+            let Some(r) = self.model.relation_for(change) else {
+                continue;
+            };
+            let Some(RegionIdx::Listed(j)) = r.active(|v| state.get(v)) else {
+                continue;
+            };
+            let sub = row_for(r, relation, &row);
+            let Some(sub) = sub else {
+                continue;
+            };
+            let (Some(sign), Some(k_rate)) = (
+                r.regions[j].table.eval(&sub).and_then(|o| o.single()),
+                r.regions[j].rate(&sub),
+            ) else {
+                continue;
+            };
+            let moved = x + f64::from(sign.value()) * k_rate.per_s * seconds;
+            faced.set(
+                k,
+                if self.model.var(k).angle {
+                    wrap_deg(moved)
+                } else {
+                    moved
+                },
+            );
+        }
+        faced.set(bearing, 0.0);
+        Some(faced)
+    }
+
+    /// How far the fastest row of `var`'s change moves it in one control step, from the
+    /// declared rates of the active region: the finest step a sign control can make.
+    pub(crate) fn step_turn(&self, var: VarId, state: &Walk<'_>) -> Option<f64> {
+        let step_s = self.options.step_s?;
+        let relation = self.model.relation_for(self.model.var(var).change?)?;
+        let RegionIdx::Listed(i) = relation.active(|k| state.get(k))? else {
+            return None;
+        };
+        let fastest = relation.regions[i]
+            .rates
+            .iter()
+            .map(|(_, rate)| rate.per_s)
+            .fold(0.0, f64::max);
+        (fastest > 0.0).then_some(fastest * step_s)
+    }
+
+    /// Whether working `row` of `relation` in `region` may undo one of the region's sign
+    /// conditions: the change relation of the condition's variable, for the same parent signs,
+    /// may move it out of the condition's set.
+    pub(crate) fn may_break(
+        &self,
+        relation: &Relation,
+        region: RegionIdx,
+        row: &[Sign],
+        state: &Walk<'_>,
+    ) -> bool {
+        let RegionIdx::Listed(i) = region else {
+            return false;
+        };
+        relation.regions[i]
+            .when
+            .conditions
+            .iter()
+            .any(|(k, condition)| {
+                let (Condition::SignIn(signs), Some(x)) = (condition, state.get(*k)) else {
+                    return false;
+                };
+                let Some(outputs) = self.effect(*k, relation, row, state) else {
+                    return false;
+                };
+                // A change that would take the variable out of its own domain does not happen.
+                let now = Sign::of(x).value();
+                let domain = self.model.signs_of(*k);
+                outputs.iter().any(|s| {
+                    let next = Sign::of(f64::from(now + s.value()));
+                    s != Sign::Zero && domain.contains(next) && !signs.contains(next)
+                })
+            })
+    }
+
+    /// How fast `k` changes under `row` of `relation` (mapped by parent as in [`Self::effect`]):
+    /// 0 where it does not change, its declared rate where it does, infinite where the rate is
+    /// not declared.
+    pub(crate) fn rate_of(
+        &self,
+        k: VarId,
+        relation: &Relation,
+        row: &[Sign],
+        state: &Walk<'_>,
+    ) -> f64 {
+        let Some(effect) = self.effect(k, relation, row, state) else {
+            return f64::INFINITY;
+        };
+        if effect == SignSet::from(Sign::Zero) {
+            return 0.0;
+        }
+        let rate = self
+            .model
+            .var(k)
+            .change
+            .and_then(|c| self.model.relation_for(c))
+            .and_then(|r| {
+                let RegionIdx::Listed(i) = r.active(|v| state.get(v))? else {
+                    return None;
+                };
+                let sub = row_for(r, relation, row);
+                r.regions[i].rate(&sub?)
+            });
+        rate.map_or(f64::INFINITY, |r| r.per_s)
+    }
+
+    /// The signs `k` may change with under `row` of `relation` (mapped to the parents of `k`'s
+    /// change relation by variable), in that relation's active region; `None` when the model
+    /// does not say.
+    pub(crate) fn effect(
+        &self,
+        k: VarId,
+        relation: &Relation,
+        row: &[Sign],
+        state: &Walk<'_>,
+    ) -> Option<SignSet> {
+        let r = self.model.relation_for(self.model.var(k).change?)?;
+        let sub = row_for(r, relation, row);
+        r.table(r.active(|v| state.get(v))?)?.eval(&sub?)
+    }
+}
+
+/// A row of `from` (one sign per parent of `from`) as a row of `to`: each parent of `to` takes
+/// the sign it has in `row`; `None` when `to` has a parent that `from` does not.
+fn row_for(to: &Relation, from: &Relation, row: &[Sign]) -> Option<Vec<Sign>> {
+    to.parents
+        .iter()
+        .map(|p| from.parents.iter().position(|q| q == p).map(|j| row[j]))
+        .collect()
+}
