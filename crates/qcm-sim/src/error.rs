@@ -12,7 +12,23 @@ pub enum SimError {
     /// A size, speed or step length is zero, negative, NaN or infinite.
     #[error("{field} must be positive and finite, got {value}")]
     NotPositive {
-        /// Field name, e.g. `dt_s` or `arena_m.x`.
+        /// Field name, e.g. `dt_s`, `arena_m.x` or `faults.left_wheel_scale`.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A standard deviation or a length that may be zero is negative, NaN or infinite.
+    #[error("{field} must be zero or positive and finite, got {value}")]
+    NotNonNegative {
+        /// Field name, e.g. `faults.distance_noise_m`.
+        field: &'static str,
+        /// The value given.
+        value: f64,
+    },
+    /// A probability or a fraction is outside [0, 1], or NaN.
+    #[error("{field} must be in [0, 1], got {value}")]
+    NotFraction {
+        /// Field name, e.g. `faults.dropout_probability` or `faults.slip`.
         field: &'static str,
         /// The value given.
         value: f64,

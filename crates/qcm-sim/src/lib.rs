@@ -16,14 +16,33 @@
 //!   overlap the wall or leave the arena is dropped at its last free position. A dropped object is
 //!   gripped again only after it has been outside the gripper sensor once, so a drop at the wall
 //!   is not undone on the next step.
-//! - An object that is not held never moves: the robot body passes over it (no pushing).
-//! - The button latches pressed when the gripper centre reaches it, and the wall is gone from then on.
+//! - An object that is not held never moves (but for a perturbation): the robot body passes over
+//!   it (no pushing).
+//! - The button latches pressed when the gripper centre reaches it, and the wall is gone from then
+//!   on (unless a perturbation closes it again).
 //! - Collisions are checked per step, not swept; a move that would end on the other side of the
 //!   standing wall counts as a collision too, so no step length lets anything pass through it.
 //!
-//! Deliberately left out: anything qualitative (signs, models, plans), any notion of goals, dynamics
-//! (mass, friction, acceleration), sensor noise, randomness, I/O and rendering. The same
-//! parameters, layout and commands always give the same states, bit for bit.
+//! By default the world is exact. [`Faults`] (the `faults` field of [`WorldParams`]) adds, each
+//! off by default:
+//! - sensor faults, seen only through [`World::sense`], which returns a [`Sensed`] reading:
+//!   Gaussian noise on distances and orientations, and variables missing at a given rate.
+//!   [`World::observe`] stays the exact ground truth, for drawing, bounds and tests;
+//! - actuation error inside [`World::step`]: a speed-scale error per wheel, and slip that takes
+//!   a random fraction off each wheel's speed each step;
+//! - perturbations at the end of a step, at a given step or by chance: the held object knocked
+//!   out of the gripper, the object moved to a random free place, the robot pushed aside, the
+//!   wall closing again.
+//!
+//! All randomness comes from ChaCha8 streams derived from [`Faults::seed`], the step count and the
+//! kind of fault; the world holds no generator. So the same seed gives the same run bit for bit,
+//! sensing never changes the world, and with every fault off nothing is drawn and the world runs
+//! exactly as one without faults.
+//!
+//! Deliberately left out: anything qualitative (signs, models, plans, deadbands), any notion of
+//! goals, what to do with a missing value, dynamics (mass, friction, acceleration), I/O and
+//! rendering. The same parameters (seed included), layout and commands always give the same
+//! states and the same sensed values, bit for bit.
 //!
 //! ```
 //! use qcm_sim::{Layout, WheelCommand, World, WorldParams, math::Vec2};
@@ -51,9 +70,10 @@ mod error;
 pub mod math;
 mod observation;
 mod params;
+mod random;
 mod world;
 
 pub use error::SimError;
-pub use observation::Observation;
-pub use params::{Layout, WheelCommand, WorldParams};
+pub use observation::{Observation, Sensed};
+pub use params::{Faults, Layout, WheelCommand, WorldParams};
 pub use world::World;

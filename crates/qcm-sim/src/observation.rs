@@ -1,4 +1,5 @@
-//! The named state variables the world reports each step, in egocentric polar coordinates.
+//! The named state variables the world reports each step, in egocentric polar coordinates: the
+//! ground truth ([`Observation`]) and what the robot's sensors report ([`Sensed`]).
 
 use serde::Serialize;
 
@@ -67,6 +68,23 @@ impl Observation {
         ]
     }
 
+    /// The observation with these values, in the order of [`Observation::NAMES`].
+    pub(crate) fn from_values(v: [f64; 11]) -> Self {
+        Observation {
+            dist_red: v[0],
+            or_red: v[1],
+            dist_obj: v[2],
+            or_obj: v[3],
+            dist_green: v[4],
+            or_green: v[5],
+            dist_obj_green: v[6],
+            holding: v[7],
+            red_pressed: v[8],
+            wall_there: v[9],
+            bumper: v[10],
+        }
+    }
+
     /// `(name, value)` pairs in the order of [`Observation::NAMES`].
     pub fn iter(&self) -> impl Iterator<Item = (&'static str, f64)> + use<> {
         Self::NAMES.into_iter().zip(self.values())
@@ -75,5 +93,89 @@ impl Observation {
     /// The value of the variable called `name`, or `None` if there is no such variable.
     pub fn get(&self, name: &str) -> Option<f64> {
         self.iter().find(|(n, _)| *n == name).map(|(_, v)| v)
+    }
+}
+
+/// What a sensed variable measures, which decides the noise it gets.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub(crate) enum Kind {
+    /// A distance in metres, noisy and clamped at 0.
+    Distance,
+    /// An orientation in degrees, noisy and wrapped into (-180, 180].
+    Orientation,
+    /// A flag, never noisy.
+    Flag,
+}
+
+/// The kind of each variable, in the order of [`Observation::NAMES`].
+pub(crate) const KINDS: [Kind; 11] = [
+    Kind::Distance,
+    Kind::Orientation,
+    Kind::Distance,
+    Kind::Orientation,
+    Kind::Distance,
+    Kind::Orientation,
+    Kind::Distance,
+    Kind::Flag,
+    Kind::Flag,
+    Kind::Flag,
+    Kind::Flag,
+];
+
+/// What the robot's sensors report in one step: the [`Observation`] with sensor noise added and
+/// with dropped variables missing, in the order of [`Observation::NAMES`].
+///
+/// Built by [`World::sense`](crate::World::sense). Distances are at least 0, orientations are in
+/// (-180, 180], flags are exactly 0.0 or 1.0 (they get no noise, but can be missing).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Sensed {
+    values: [Option<f64>; 11],
+}
+
+impl Sensed {
+    /// The sensed values from their values in the order of [`Observation::NAMES`], `None` for a
+    /// missing one.
+    pub(crate) fn from_values(values: [Option<f64>; 11]) -> Self {
+        Sensed { values }
+    }
+
+    /// The values in the order of [`Observation::NAMES`], `None` for a missing one.
+    pub fn values(&self) -> [Option<f64>; 11] {
+        self.values
+    }
+
+    /// `(name, value)` pairs in the order of [`Observation::NAMES`], the value `None` where the
+    /// variable is missing this step.
+    pub fn iter(&self) -> impl Iterator<Item = (&'static str, Option<f64>)> + use<> {
+        Observation::NAMES.into_iter().zip(self.values)
+    }
+
+    /// The value of the variable called `name`, or `None` if it is missing this step or there is
+    /// no such variable (tell them apart with [`Observation::NAMES`]).
+    pub fn get(&self, name: &str) -> Option<f64> {
+        self.iter().find(|(n, _)| *n == name).and_then(|(_, v)| v)
+    }
+
+    /// Whether no variable is missing.
+    pub fn is_complete(&self) -> bool {
+        self.values.iter().all(Option::is_some)
+    }
+
+    /// An observation with the reported values, and each missing one taken from `fallback` (for
+    /// example the last value seen, to go on with it).
+    pub fn or_from(&self, fallback: &Observation) -> Observation {
+        let fallback = fallback.values();
+        Observation::from_values(std::array::from_fn(|idx| {
+            self.values[idx].unwrap_or(fallback[idx])
+        }))
+    }
+}
+
+/// Every variable of the observation reported as it is: what the sensors give with all faults off.
+impl From<Observation> for Sensed {
+    fn from(observation: Observation) -> Self {
+        Sensed {
+            values: observation.values().map(Some),
+        }
     }
 }

@@ -1,14 +1,66 @@
-//! The world state and its fixed-step update: driving, wall collisions, gripping, carrying and the button.
+//! The world state and its fixed-step update: driving, wall collisions, gripping, carrying and the
+//! button; the world's faults (actuation error, perturbations) and what its sensors report.
+
+use rand_chacha::ChaCha8Rng;
 
 use crate::error::SimError;
 use crate::math::{Vec2, polar_from, unit_from_deg, wrap_deg};
-use crate::observation::Observation;
-use crate::params::{Layout, WheelCommand, WorldParams};
+use crate::observation::{KINDS, Kind, Observation, Sensed};
+use crate::params::{Faults, Layout, WheelCommand, WorldParams};
+use crate::random::{Purpose, standard_normal, stream, unit};
+
+/// Places drawn for an object moved by a perturbation before the move is skipped. At the default
+/// sizes a draw is free with a probability above 0.9, so a skip practically never happens.
+const MOVE_ATTEMPTS: usize = 64;
+
+/// Directions drawn for a push before it is skipped. Against a straight edge or the wall half the
+/// directions fit, so a skip happens there about once in 256 pushes; only in a corner or in the
+/// gap between the wall and the edge more often.
+const PUSH_ATTEMPTS: usize = 8;
+
+/// The uniform draws of one step, each kind of fault at its own fixed position so that enabling
+/// one does not shift the draws of another: the left and right wheels' slip, then the chances of
+/// a knock, a move of the object, a push and the wall closing. One stream serves them all, so a
+/// step costs one ChaCha block whatever is on.
+#[derive(Debug, Clone, Copy, Default)]
+struct StepDraws {
+    slip: [f64; 2],
+    knock: f64,
+    move_object: f64,
+    push: f64,
+    close_wall: f64,
+}
+
+impl StepDraws {
+    /// The draws of step `step_idx`, or all zeros (and no stream at all) where slip and every
+    /// chance are off: a zero slip fraction and a draw against probability 0 change nothing.
+    fn new(f: &Faults, step_idx: u64) -> Self {
+        let any = f.slip > 0.0
+            || f.knock_probability > 0.0
+            || f.move_object_probability > 0.0
+            || f.push_probability > 0.0
+            || f.close_wall_probability > 0.0;
+        if !any {
+            return StepDraws::default();
+        }
+        let mut rng = stream(f.seed, step_idx, Purpose::Step);
+        StepDraws {
+            slip: [unit(&mut rng), unit(&mut rng)],
+            knock: unit(&mut rng),
+            move_object: unit(&mut rng),
+            push: unit(&mut rng),
+            close_wall: unit(&mut rng),
+        }
+    }
+}
 
 /// The simulated world: one robot, one object, the green location, the red button and the wall.
 ///
-/// Build it with [`World::new`], advance it with [`World::step`], read it with [`World::observe`]
-/// or the drawing accessors. The same parameters, layout and commands give the same states bit for bit.
+/// Build it with [`World::new`], advance it with [`World::step`], read the ground truth with
+/// [`World::observe`] or the drawing accessors, and what the robot's sensors report with
+/// [`World::sense`]. The same parameters (seed included), layout and commands give the same states
+/// and the same sensed values, bit for bit. The world holds no random generator: each step's
+/// randomness is derived from the seed and the step count (see [`Faults`]).
 #[derive(Debug, Clone, PartialEq)]
 pub struct World {
     params: WorldParams,
@@ -72,14 +124,19 @@ impl World {
 
     /// Advances the world by one step of `dt_s` under `cmd` (clamped, see [`WheelCommand::clamped`]).
     ///
-    /// In order: the robot turns and drives (its translation is cancelled if its body would
-    /// overlap or cross the standing wall, or leave the arena); a held object follows the gripper,
-    /// or is dropped where it is if it would overlap or cross the wall or leave the arena; the button latches if
-    /// the gripper centre is on it, which removes the wall from the next step on; the grip reflex
-    /// fires if the object centre is within the gripper sensor.
+    /// In order: the actuation error changes the wheel speeds (each wheel times its scale, less
+    /// its slip, see [`Faults`]); the robot turns and drives (its translation is cancelled if its
+    /// body would overlap or cross the standing wall, or leave the arena); a held object follows
+    /// the gripper, or is dropped where it is if it would overlap or cross the wall or leave the
+    /// arena; the button latches if the gripper centre is on it, which removes the wall from the
+    /// next step on; the grip reflex fires if the object centre is within the gripper sensor; then
+    /// the perturbations of this step happen, in the order knock, move the object, push the robot,
+    /// close the wall.
     pub fn step(&mut self, cmd: WheelCommand) {
         let p = self.params;
-        let cmd = cmd.clamped();
+        let step_idx = self.step_count;
+        let draws = StepDraws::new(&p.faults, step_idx);
+        let cmd = self.actuated(cmd.clamped(), draws.slip);
         let speed_m_s = p.forward_speed_m_s * (cmd.left + cmd.right) / 2.0;
         let turn_deg_s = p.turn_speed_deg_s * (cmd.right - cmd.left) / 2.0;
         let turn_deg = turn_deg_s * p.dt_s;
@@ -93,15 +150,8 @@ impl World {
             self.robot = candidate;
         }
 
+        self.carry();
         let gripper = self.gripper_centre();
-        if self.holding {
-            if self.fits(self.object, gripper, p.object_radius_m) {
-                self.object = gripper;
-            } else {
-                self.holding = false;
-                self.regrip_blocked = true;
-            }
-        }
 
         if !self.button_pressed && gripper.distance(self.layout.button) <= p.button_radius_m {
             self.button_pressed = true;
@@ -118,7 +168,131 @@ impl World {
             }
         }
 
+        self.perturb(step_idx, &draws);
         self.step_count += 1;
+    }
+
+    /// The wheel speeds the world applies for the clamped `cmd`: each wheel times its speed-scale
+    /// error, reduced by a fraction drawn uniformly in [0, slip]. The scales are exact at 1.0, so
+    /// without faults this is `cmd` bit for bit.
+    fn actuated(&self, cmd: WheelCommand, slip_draws: [f64; 2]) -> WheelCommand {
+        let f = &self.params.faults;
+        let mut left = cmd.left * f.left_wheel_scale;
+        let mut right = cmd.right * f.right_wheel_scale;
+        if f.slip > 0.0 {
+            left *= 1.0 - f.slip * slip_draws[0];
+            right *= 1.0 - f.slip * slip_draws[1];
+        }
+        WheelCommand { left, right }
+    }
+
+    /// A held object follows the gripper, or is dropped where it is if it would not fit there.
+    fn carry(&mut self) {
+        if !self.holding {
+            return;
+        }
+        let gripper = self.gripper_centre();
+        if self.fits(self.object, gripper, self.params.object_radius_m) {
+            self.object = gripper;
+        } else {
+            self.holding = false;
+            self.regrip_blocked = true;
+        }
+    }
+
+    /// The perturbations of step `step_idx`, in a fixed order. Each happens at its given step or
+    /// when its chance falls below its probability (never at probability 0); where the object
+    /// goes and which way a push goes are drawn from their own streams, made only then.
+    fn perturb(&mut self, step_idx: u64, draws: &StepDraws) {
+        let f = self.params.faults;
+        let happens = |at_step: Option<u64>, chance: f64, probability: f64| {
+            at_step == Some(step_idx) || chance < probability
+        };
+        if happens(f.knock_at_step, draws.knock, f.knock_probability) {
+            self.knock();
+        }
+        if happens(
+            f.move_object_at_step,
+            draws.move_object,
+            f.move_object_probability,
+        ) {
+            self.move_object(&mut stream(f.seed, step_idx, Purpose::MoveObject));
+        }
+        if happens(f.push_at_step, draws.push, f.push_probability) {
+            self.push(&mut stream(f.seed, step_idx, Purpose::Push));
+        }
+        if happens(
+            f.close_wall_at_step,
+            draws.close_wall,
+            f.close_wall_probability,
+        ) {
+            self.close_wall();
+        }
+    }
+
+    /// The held object drops where it is; like a drop at the wall, it is not gripped again until
+    /// it has left the gripper sensor.
+    fn knock(&mut self) {
+        if self.holding {
+            self.holding = false;
+            self.regrip_blocked = true;
+        }
+    }
+
+    /// The object goes to a place drawn uniformly in the arena that is outside the wall ring,
+    /// clear of the robot's body and outside the gripper sensor, if one of [`MOVE_ATTEMPTS`]
+    /// draws finds one.
+    fn move_object(&mut self, rng: &mut ChaCha8Rng) {
+        let p = self.params;
+        let radius_m = p.object_radius_m;
+        let gripper = self.gripper_centre();
+        for _ in 0..MOVE_ATTEMPTS {
+            let place = Vec2::new(
+                radius_m + (p.arena_m.x - 2.0 * radius_m).max(0.0) * unit(rng),
+                radius_m + (p.arena_m.y - 2.0 * radius_m).max(0.0) * unit(rng),
+            );
+            let free = p.disc_inside_arena(place, radius_m)
+                && place.distance(self.layout.green) >= p.wall_outer_radius_m() + radius_m
+                && place.distance(self.robot) >= p.robot_radius_m + radius_m
+                && place.distance(gripper) > p.gripper_sensor_radius_m;
+            if free {
+                self.object = place;
+                self.holding = false;
+                self.regrip_blocked = false;
+                return;
+            }
+        }
+    }
+
+    /// The robot moves by `push_distance_m` in the first of [`PUSH_ATTEMPTS`] random directions
+    /// where its body fits (as a step's translation must), and a held object is carried along.
+    fn push(&mut self, rng: &mut ChaCha8Rng) {
+        let p = self.params;
+        for _ in 0..PUSH_ATTEMPTS {
+            let to = self.robot + unit_from_deg(360.0 * unit(rng)) * p.faults.push_distance_m;
+            if self.fits(self.robot, to, p.robot_radius_m) {
+                self.robot = to;
+                self.carry();
+                return;
+            }
+        }
+    }
+
+    /// The wall stands again and the button un-latches, unless the robot's body or the object
+    /// is inside or overlapping the wall ring.
+    fn close_wall(&mut self) {
+        let p = self.params;
+        let green = self.layout.green;
+        let clear = |centre: Vec2, radius_m: f64| {
+            centre.distance(green) >= p.wall_outer_radius_m() + radius_m
+        };
+        if !self.wall_there
+            && clear(self.robot, p.robot_radius_m)
+            && clear(self.object, p.object_radius_m)
+        {
+            self.wall_there = true;
+            self.button_pressed = false;
+        }
     }
 
     /// The observed variables now, see [`Observation`].
@@ -139,6 +313,77 @@ impl World {
             wall_there: flag(self.wall_there),
             bumper: flag(self.bumped()),
         }
+    }
+
+    /// What the robot's sensors report this step: [`World::observe`] with the sensor faults of
+    /// [`Faults`] applied.
+    ///
+    /// Each distance gets Gaussian noise of `distance_noise_m` and is clamped at 0; each
+    /// orientation gets Gaussian noise of `orientation_noise_deg` and is wrapped into
+    /// (-180, 180]; flags get no noise. Then each variable is missing with
+    /// `dropout_probability`. The draws depend on the seed and the step count only, so sensing
+    /// twice in one step reports the same values, and sensing (or not) never changes the world.
+    /// With all sensor faults off it equals `observe()` exactly.
+    ///
+    /// ```
+    /// use qcm_sim::{Faults, Layout, World, WorldParams, math::Vec2};
+    ///
+    /// let layout = Layout {
+    ///     robot: Vec2::new(0.5, 1.0),
+    ///     heading_deg: 0.0,
+    ///     object: Vec2::new(1.0, 1.6),
+    ///     green: Vec2::new(2.3, 1.0),
+    ///     button: Vec2::new(1.5, 0.3),
+    ///     wall_open: false,
+    /// };
+    /// let faults = Faults { distance_noise_m: 0.01, seed: 7, ..Faults::default() };
+    /// let world = World::new(WorldParams { faults, ..WorldParams::default() }, layout)?;
+    /// let sensed = world.sense();
+    /// let truth = world.observe();
+    /// let dist_obj = sensed.get("dist_obj").unwrap_or(f64::NAN);
+    /// assert!(dist_obj != truth.dist_obj && (dist_obj - truth.dist_obj).abs() < 0.1);
+    /// assert_eq!(sensed.get("or_obj"), Some(truth.or_obj));
+    /// assert_eq!(world.sense(), sensed);
+    /// # Ok::<(), qcm_sim::SimError>(())
+    /// ```
+    pub fn sense(&self) -> Sensed {
+        let f = &self.params.faults;
+        let truth = self.observe().values();
+        let noisy = f.distance_noise_m > 0.0 || f.orientation_noise_deg > 0.0;
+        if !noisy && f.dropout_probability <= 0.0 {
+            return Sensed::from_values(truth.map(Some));
+        }
+        // Every draw at a fixed position (a normal per distance and orientation, then a uniform
+        // per variable), so one kind of noise does not depend on whether another is on.
+        let mut rng = stream(f.seed, self.step_count, Purpose::Sensing);
+        let mut values = [None; 11];
+        for ((sensed, value), kind) in values.iter_mut().zip(truth).zip(KINDS) {
+            *sensed = Some(match kind {
+                Kind::Distance => {
+                    let z = standard_normal(&mut rng);
+                    if f.distance_noise_m > 0.0 {
+                        (value + f.distance_noise_m * z).max(0.0)
+                    } else {
+                        value
+                    }
+                }
+                Kind::Orientation => {
+                    let z = standard_normal(&mut rng);
+                    if f.orientation_noise_deg > 0.0 {
+                        wrap_deg(value + f.orientation_noise_deg * z)
+                    } else {
+                        value
+                    }
+                }
+                Kind::Flag => value,
+            });
+        }
+        for sensed in &mut values {
+            if unit(&mut rng) < f.dropout_probability {
+                *sensed = None;
+            }
+        }
+        Sensed::from_values(values)
     }
 
     /// Whether a full-speed step straight ahead from here would be stopped.
@@ -250,6 +495,37 @@ fn finite(field: &'static str, value: f64) -> Result<(), SimError> {
     }
 }
 
+fn non_negative(field: &'static str, value: f64) -> Result<(), SimError> {
+    if value.is_finite() && value >= 0.0 {
+        Ok(())
+    } else {
+        Err(SimError::NotNonNegative { field, value })
+    }
+}
+
+fn fraction(field: &'static str, value: f64) -> Result<(), SimError> {
+    if (0.0..=1.0).contains(&value) {
+        Ok(())
+    } else {
+        Err(SimError::NotFraction { field, value })
+    }
+}
+
+fn validate_faults(f: &Faults) -> Result<(), SimError> {
+    non_negative("faults.distance_noise_m", f.distance_noise_m)?;
+    non_negative("faults.orientation_noise_deg", f.orientation_noise_deg)?;
+    fraction("faults.dropout_probability", f.dropout_probability)?;
+    fraction("faults.slip", f.slip)?;
+    positive("faults.left_wheel_scale", f.left_wheel_scale)?;
+    positive("faults.right_wheel_scale", f.right_wheel_scale)?;
+    fraction("faults.knock_probability", f.knock_probability)?;
+    fraction("faults.move_object_probability", f.move_object_probability)?;
+    fraction("faults.push_probability", f.push_probability)?;
+    non_negative("faults.push_distance_m", f.push_distance_m)?;
+    fraction("faults.close_wall_probability", f.close_wall_probability)?;
+    Ok(())
+}
+
 fn validate_params(p: &WorldParams) -> Result<(), SimError> {
     positive("dt_s", p.dt_s)?;
     positive("forward_speed_m_s", p.forward_speed_m_s)?;
@@ -270,7 +546,7 @@ fn validate_params(p: &WorldParams) -> Result<(), SimError> {
             radius_m: p.wall_radius_m,
         });
     }
-    Ok(())
+    validate_faults(&p.faults)
 }
 
 fn validate_layout(p: &WorldParams, l: &Layout) -> Result<(), SimError> {
