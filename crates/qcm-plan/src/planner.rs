@@ -307,10 +307,25 @@ impl<'m> Planner<'m> {
             } else {
                 vec![0.0; rows.len()]
             };
+            // A row that moves the variable of a goal state that holds now would undo it: rows
+            // that leave the attained goal states be come first.
+            let attained: Vec<&Subgoal> =
+                state.goal.iter().filter(|g| self.holds(g, state)).collect();
+            let disturbs: Vec<bool> = rows
+                .iter()
+                .map(|row| {
+                    attained.iter().any(|g| {
+                        self.effect(g.var, relation, row, state)
+                            .and_then(|o| o.single())
+                            .is_some_and(|s| s != Sign::Zero)
+                    })
+                })
+                .collect();
             let mut order: Vec<usize> = (0..rows.len()).collect();
             order.sort_by(|a, b| {
-                swing[*a]
-                    .total_cmp(&swing[*b])
+                disturbs[*a]
+                    .cmp(&disturbs[*b])
+                    .then(swing[*a].total_cmp(&swing[*b]))
                     .then(room[*b].total_cmp(&room[*a]))
             });
             rows = order.into_iter().map(|i| rows[i].clone()).collect();

@@ -108,12 +108,61 @@ pub fn explore(
     options: &ExploreOptions,
     progress: &mut dyn FnMut(u64),
 ) -> Result<Exploration, ScenarioError> {
+    if let Some(tank) = scenario.file.spec.tank {
+        return explore_tank(scenario, tank, options, progress);
+    }
     let mut chooser: Box<dyn Chooser> = match options.policy {
         Policy::Babble => Box::new(Babble::default()),
         Policy::Guided => Box::new(Guided::default()),
         Policy::Curious => Box::new(crate::curious::Curious::new(scenario, schema_of(scenario))),
     };
     record(scenario, options, chooser.as_mut(), progress)
+}
+
+/// Explores the tank world with the generic agent explorer: every episode starts at a random
+/// level (anywhere in the tank) and a random temperature (from the ambient to 60 degrees above
+/// it). Only `babble` explores a world other than the robot's: the guided tour reads the robot
+/// simulator's ground truth, and the curious explorer still speaks the robot simulator's types.
+fn explore_tank(
+    scenario: &Scenario,
+    tank: crate::file::TankSpec,
+    options: &ExploreOptions,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Exploration, ScenarioError> {
+    if options.policy != Policy::Babble {
+        return Err(scenario.invalid(
+            "tank",
+            "only the babble policy explores the tank: the guided tour and the curious explorer work in the robot's world only",
+        ));
+    }
+    let params = tank.params;
+    // The setup is checked once, so every random start below is valid.
+    qcm_tank::Tank::new(params, tank.setup)
+        .map_err(|e| scenario.invalid("tank", &e.to_string()))?;
+    let first = qcm_tank::Tank::new(params, tank.setup)
+        .map_err(|e| scenario.invalid("tank", &e.to_string()))?;
+    let binding = qcm_agent::Binding::new(&scenario.model, &first)
+        .map_err(|e| scenario.invalid("model", &e.to_string()))?;
+    let mut babble = qcm_agent::Babble::new(&first);
+    let new_episode = |rng: &mut ChaCha8Rng| {
+        let setup = qcm_tank::TankSetup {
+            level_m: rng.random_range(0.0..=params.rim_m),
+            temp_c: params.ambient_c + rng.random_range(0.0..60.0),
+        };
+        qcm_tank::Tank::new(params, setup).unwrap_or_else(|_| first.clone())
+    };
+    let trace = qcm_agent::explore_world(
+        &scenario.model,
+        &binding,
+        new_episode,
+        &mut babble,
+        (options.steps, options.episode_steps, options.seed),
+        progress,
+    );
+    Ok(Exploration {
+        trace,
+        schema: schema_of(scenario),
+    })
 }
 
 pub(crate) fn record(

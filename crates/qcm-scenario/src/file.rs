@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use qcm_drive::Persistence;
 use qcm_model::line_col;
 use qcm_sim::{Layout, WorldParams};
+use qcm_tank::{TankParams, TankSetup};
 use serde::{Deserialize, Serialize};
 
 use crate::error::ScenarioError;
@@ -22,8 +23,13 @@ pub struct ScenarioSpec {
     pub model: String,
     /// The goal: goal states that should all hold.
     pub goal: Vec<GoalSpec>,
-    /// Where things start.
+    /// Where things start in the robot's world (required unless the scenario has a `tank`).
+    #[serde(default = "no_layout")]
     pub layout: Layout,
+    /// The tank world instead of the robot's: its setup and parameters. A scenario with a tank
+    /// has no `layout` and no `world`.
+    #[serde(default)]
+    pub tank: Option<TankSpec>,
     /// Sizes and speeds of the world; every field has a documented default.
     #[serde(default)]
     pub world: WorldParams,
@@ -32,6 +38,30 @@ pub struct ScenarioSpec {
     pub control: ControlSpec,
     /// Steps after which the run stops and fails (at 60 Hz, 3600 is one simulated minute).
     pub max_steps: u64,
+}
+
+/// The tank world of a scenario (see `qcm_tank`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct TankSpec {
+    /// Level and temperature at the start.
+    pub setup: TankSetup,
+    /// Sizes and rates; every field has a default.
+    #[serde(default)]
+    pub params: TankParams,
+}
+
+/// The layout a scenario without one gets: never used, since only a tank scenario may leave
+/// it out, and the loader says so otherwise.
+fn no_layout() -> Layout {
+    Layout {
+        robot: qcm_sim::math::Vec2::new(f64::NAN, f64::NAN),
+        heading_deg: 0.0,
+        object: qcm_sim::math::Vec2::new(f64::NAN, f64::NAN),
+        green: qcm_sim::math::Vec2::new(f64::NAN, f64::NAN),
+        button: qcm_sim::math::Vec2::new(f64::NAN, f64::NAN),
+        wall_open: false,
+    }
 }
 
 /// One goal state, in the paper's names.
@@ -140,7 +170,38 @@ impl ScenarioFile {
                     column: e.span.start.col,
                     message: e.code.to_string(),
                 })?;
-        Ok(ScenarioFile { path, source, spec })
+        let file = ScenarioFile { path, source, spec };
+        let misfit = |field: &str, message: &str| {
+            let (line, column) = file.position_of_field(field);
+            ScenarioError::Invalid {
+                file: file.path.clone(),
+                line,
+                column,
+                message: message.to_owned(),
+            }
+        };
+        match (file.spec.tank.is_some(), file.field_at("layout").is_some()) {
+            (false, false) => {
+                return Err(misfit(
+                    "name",
+                    "the scenario has neither a `layout` (the robot's world) nor a `tank`",
+                ));
+            }
+            (true, true) => {
+                return Err(misfit(
+                    "layout",
+                    "a scenario with a `tank` has no `layout` (that is the robot's world)",
+                ));
+            }
+            (true, false) if file.field_at("world").is_some() => {
+                return Err(misfit(
+                    "world",
+                    "a scenario with a `tank` has no `world` (its parameters go in `tank.params`)",
+                ));
+            }
+            _ => {}
+        }
+        Ok(file)
     }
 
     /// The model file's path, resolved against the scenario's folder.
@@ -161,6 +222,11 @@ impl ScenarioFile {
 
     /// Line and column (1-based) of the first `field:` in the file, for errors about a value.
     pub fn position_of_field(&self, field: &str) -> (usize, usize) {
+        self.field_at(field).unwrap_or((1, 1))
+    }
+
+    /// Line and column (1-based) of the first `field:` in the file, if it is written.
+    fn field_at(&self, field: &str) -> Option<(usize, usize)> {
         let mut from = 0;
         while let Some(pos) = self.source[from..].find(field) {
             let at = from + pos;
@@ -171,10 +237,10 @@ impl ScenarioFile {
                     .trim_start()
                     .starts_with(':')
             {
-                return line_col(&self.source, at);
+                return Some(line_col(&self.source, at));
             }
             from = at + field.len();
         }
-        (1, 1)
+        None
     }
 }

@@ -21,6 +21,7 @@ mod file;
 mod layouts;
 mod learning;
 mod render;
+mod robot;
 mod run;
 mod svg;
 mod sweep;
@@ -29,7 +30,7 @@ pub use bound::{Reference, pick_and_place_lower_bound, pick_and_place_reference}
 pub use curve::{CurvePoint, chain_signature, curve_table, learning_curve, same_chain};
 pub use error::ScenarioError;
 pub use explore::{Exploration, ExploreOptions, Policy, explore, schema_of};
-pub use file::{ControlSpec, GoalSpec, ScenarioFile, ScenarioSpec};
+pub use file::{ControlSpec, GoalSpec, ScenarioFile, ScenarioSpec, TankSpec};
 pub use layouts::{
     Clearances, LayoutClass, LayoutError, LayoutViolation, MAX_ATTEMPTS, check_layout, classify,
     random_layout, random_layouts,
@@ -37,9 +38,11 @@ pub use layouts::{
 pub use learning::{
     diff_files, exploration_files, learn_files, learn_report, model_ron, schema_path_for,
 };
+pub use qcm_agent::{ChainEntry, fold_corrections};
 pub use qcm_learn::LearnOptions;
 pub use render::{chain_text, report_ron, summary};
-pub use run::{ChainEntry, Report, Run, Scenario, TracePoint, fold_corrections, run};
+pub use robot::RobotWorld;
+pub use run::{Report, Run, Scenario, TracePoint, run};
 pub use svg::svg;
 pub use sweep::{
     LayoutResult, layout_file_stem, layout_scenario_ron, relative_path, sweep, sweep_csv,

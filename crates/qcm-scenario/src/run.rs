@@ -2,16 +2,18 @@
 
 use std::path::{Path, PathBuf};
 
+use qcm_agent::{AgentOptions, Binding, ChainEntry, Outcome, fold_corrections};
 use qcm_algebra::{Interval, Sign};
-use qcm_drive::{Controller, drive_skill};
 use qcm_model::{Model, VarId};
-use qcm_plan::{Goal, PlanOptions, Planner, State, Subgoal, Target, explain, why_not};
+use qcm_plan::{Goal, PlanOptions, Subgoal, Target};
 use qcm_sim::math::Vec2;
-use qcm_sim::{Observation, SimError, WheelCommand, World};
+use qcm_sim::{Observation, SimError, World};
+use qcm_tank::{Tank, TankError};
 use serde::Serialize;
 
 use crate::error::ScenarioError;
-use crate::file::{GoalSpec, ScenarioFile};
+use crate::file::{GoalSpec, ScenarioFile, TankSpec};
+use crate::robot::RobotWorld;
 use qcm_model::line_col;
 
 /// A scenario ready to run: its file, its validated model and goal.
@@ -60,6 +62,17 @@ impl Scenario {
         spec: qcm_model::spec::ModelSpec,
     ) -> Result<Scenario, ScenarioError> {
         Scenario::bind(self.file.clone(), self.model_path.clone(), "", model, spec)
+    }
+
+    /// An error about a field of the scenario file, at the field's position.
+    pub(crate) fn invalid(&self, field: &str, message: &str) -> ScenarioError {
+        let (line, column) = self.file.position_of_field(field);
+        ScenarioError::Invalid {
+            file: self.file.path.clone(),
+            line,
+            column,
+            message: message.to_owned(),
+        }
     }
 
     /// Checks a model against the scenario's goal, control action and the simulator's observations.
@@ -134,8 +147,18 @@ impl Scenario {
             })?;
             goal.push(subgoal);
         }
+        // The tank's actions are its own (valve, heater); the robot's is the one the drive
+        // skill executes.
+        let action_name = match spec.tank {
+            Some(_) => model
+                .actions()
+                .next()
+                .map(|id| model.name(id).to_owned())
+                .unwrap_or_default(),
+            None => spec.control.action.clone(),
+        };
         let action = model
-            .id(&spec.control.action)
+            .id(&action_name)
             .filter(|id| model.actions().any(|a| a == *id))
             .ok_or_else(|| {
                 let (line, column) = at(&spec.control.action);
@@ -146,10 +169,14 @@ impl Scenario {
                     name: spec.control.action.clone(),
                 }
             })?;
+        let observed: &[&str] = match spec.tank {
+            Some(_) => &qcm_tank::OBSERVED,
+            None => &Observation::NAMES,
+        };
         if let Some(name) = model
             .observed()
             .map(|id| model.name(id))
-            .find(|n| !Observation::NAMES.contains(n))
+            .find(|n| !observed.contains(n))
         {
             // A name made by a template is not in the text: point at the instance's argument instead.
             let offset = std::iter::once(name)
@@ -162,7 +189,7 @@ impl Scenario {
                 line,
                 column,
                 name: name.to_owned(),
-                observed: Observation::NAMES.join(", "),
+                observed: observed.join(", "),
             });
         }
         Ok(Scenario {
@@ -174,64 +201,6 @@ impl Scenario {
             action,
         })
     }
-}
-
-/// One entry of the subgoal chain: a change of the active subgoal or of its action.
-#[derive(Debug, Clone, PartialEq, Serialize)]
-pub struct ChainEntry {
-    /// The step at which it became active.
-    pub step: u64,
-    /// The variable of the active subgoal.
-    pub var: String,
-    /// The active subgoal, in the paper's notation.
-    pub goal: String,
-    /// The action, as `drive = -`.
-    pub action: String,
-    /// The proposal's chain read as plain language.
-    pub says: String,
-    /// Corrections folded into this entry: short stretches on another subgoal after which
-    /// this one came back (see [`fold_corrections`]); 0 in [`Report::full_chain`].
-    pub corrections: u32,
-}
-
-/// The chain as the paper lists it: an entry that comes back right after another one (`A B A`)
-/// absorbs the one between when that one held for fewer steps than it did: a correction made
-/// while working on it (re-facing a bearing that drifted, freeing a bumper), which it counts.
-/// Returns the folded chain and, for each entry of `full`, the index of the folded entry that
-/// holds it.
-pub fn fold_corrections(full: &[ChainEntry]) -> (Vec<ChainEntry>, Vec<usize>) {
-    // Steps each entry of `full` was active (the last one: until the run ended, unknown here).
-    let held: Vec<u64> = (0..full.len())
-        .map(|i| {
-            full.get(i + 1)
-                .map_or(1, |next| next.step.saturating_sub(full[i].step))
-        })
-        .collect();
-    // Each folded entry with the steps it held, corrections included.
-    let mut folded: Vec<(ChainEntry, u64)> = Vec::new();
-    let mut map = Vec::with_capacity(full.len());
-    let same = |a: &ChainEntry, b: &ChainEntry| a.var == b.var && a.action == b.action;
-    for (entry, &steps) in full.iter().zip(&held) {
-        let n = folded.len();
-        if n >= 2 && same(&folded[n - 2].0, entry) && folded[n - 1].1 < folded[n - 2].1 {
-            let Some((between, between_steps)) = folded.pop() else {
-                continue;
-            };
-            let back = &mut folded[n - 2];
-            back.0.corrections += between.corrections + 1;
-            back.0.goal = entry.goal.clone();
-            back.1 += between_steps + steps;
-            // What pointed at the folded entry now points at the one that absorbed it.
-            for slot in map.iter_mut().filter(|i| **i == n - 1) {
-                *slot = n - 2;
-            }
-            map.push(n - 2);
-        } else {
-            map.push(n);
-            folded.push((entry.clone(), steps));
-        }
-    }
-    (folded.into_iter().map(|(entry, _)| entry).collect(), map)
 }
 
 /// What a run reports; written as RON by `--report`, the same bytes for the same scenario.
@@ -275,21 +244,52 @@ pub struct TracePoint {
     pub entry: Option<usize>,
 }
 
-/// A finished run: its report, the trace, and the world at the start and the end.
+/// A finished run: its report, the trace, and the robot world at the start and the end.
 #[derive(Debug, Clone)]
 pub struct Run {
     /// The report.
     pub report: Report,
-    /// Gripper positions, one per step.
+    /// Gripper positions, one per step (empty for a world that is not the robot).
     pub trace: Vec<TracePoint>,
-    /// The world before the first step.
-    pub start: World,
-    /// The world after the last step.
-    pub end: World,
+    /// The robot world before the first step (`None` for another world).
+    pub start: Option<World>,
+    /// The robot world after the last step (`None` for another world).
+    pub end: Option<World>,
 }
 
-/// Runs the closed loop until the goal holds, the plan runs out, or the step budget is spent.
+/// The agent loop's options from the scenario's control options.
+fn agent_options(scenario: &Scenario, step_s: f64) -> AgentOptions {
+    let control = &scenario.file.spec.control;
+    AgentOptions {
+        plan: PlanOptions {
+            anti_orbit_tolerance: control.anti_orbit_deg,
+            reach: control.reach,
+            step_s: Some(step_s),
+            ..PlanOptions::default()
+        },
+        persistence: control.persistence,
+        max_steps: scenario.file.spec.max_steps,
+    }
+}
+
+/// The plan in plain language: the distinct explanations of a chain, in order of first
+/// appearance.
+fn plain_plan(chain: &[ChainEntry]) -> Vec<String> {
+    let mut plan: Vec<String> = Vec::new();
+    for entry in chain {
+        if !plan.contains(&entry.says) {
+            plan.push(entry.says.clone());
+        }
+    }
+    plan
+}
+
+/// Runs the closed loop until the goal holds, the plan runs out, or the step budget is spent:
+/// in the robot simulator, or in the tank when the scenario has a `tank`.
 pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
+    if let Some(tank) = &scenario.file.spec.tank {
+        return run_tank(scenario, tank);
+    }
     let spec = &scenario.file.spec;
     let model = &scenario.model;
     let world = World::new(spec.world, spec.layout).map_err(|source| {
@@ -305,107 +305,100 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
         }
     })?;
     let start = world.clone();
-    let mut world = world;
-    let options = PlanOptions {
-        anti_orbit_tolerance: spec.control.anti_orbit_deg,
-        reach: spec.control.reach,
-        step_s: Some(spec.world.dt_s),
-        ..PlanOptions::default()
+    let mut robot = RobotWorld {
+        world,
+        action: spec.control.action.clone(),
     };
-    let planner = Planner::with_options(model, options);
-    let mut controller = Controller::new(scenario.action, spec.control.persistence);
-    let mut chain: Vec<ChainEntry> = Vec::new();
+    let binding =
+        Binding::new(model, &robot).map_err(|e| scenario.invalid("model", &e.to_string()))?;
     let mut trace = vec![TracePoint {
         step: 0,
-        gripper: world.gripper_centre(),
+        gripper: robot.world.gripper_centre(),
         entry: None,
     }];
-    let mut outcome = "step budget spent";
-    let mut why = Vec::new();
-    let mut success = false;
-    let mut last_var: Option<VarId> = None;
-    loop {
-        let observation = world.observe();
-        let state = State::from_fn(model, |name| observation.get(name));
-        let plan = planner.plan(&scenario.goal, &state);
-        if plan.attained {
-            success = true;
-            outcome = "goal attained";
-            break;
-        }
-        if world.step_count() >= spec.max_steps {
-            break;
-        }
-        let choice = controller.choose(model, &plan);
-        // Nothing to do and something blocked, with nothing the world does by itself: no plan.
-        if choice.is_none() && !plan.blocked.is_empty() && plan.waiting.is_empty() {
-            outcome = "no plan";
-            why = plan.blocked.iter().map(|b| why_not(model, b)).collect();
-            break;
-        }
-        if let Some(choice) = &choice {
-            let active = choice.proposal.active_subgoal(model);
-            let goal = active.render(model);
-            let action = format!("{} = {}", model.name(scenario.action), choice.sign);
-            match chain.last_mut() {
-                // A range and then the tighter target inside it on the same variable, with the same
-                // action, is one stretch of behaviour: one entry, named after the subgoal that ends it.
-                Some(last) if last.action == action && last_var == Some(active.var) => {
-                    last.goal = goal
-                }
-                _ => {
-                    let says = explain(model, &choice.proposal);
-                    chain.push(ChainEntry {
-                        step: world.step_count(),
-                        var: model.name(active.var).to_owned(),
-                        goal,
-                        action,
-                        says,
-                        corrections: 0,
-                    });
-                }
-            }
-            last_var = Some(active.var);
-        }
-        let wheels = drive_skill(choice.map(|c| c.sign));
-        world.step(WheelCommand::new(wheels.left, wheels.right));
-        let entry = chain.len().checked_sub(1);
-        trace.push(TracePoint {
-            step: world.step_count(),
-            gripper: world.gripper_centre(),
-            entry,
-        });
-    }
-    let (folded, map) = fold_corrections(&chain);
+    let done = qcm_agent::run(
+        &mut robot,
+        &binding,
+        model,
+        &scenario.goal,
+        &agent_options(scenario, spec.world.dt_s),
+        |r, entry| {
+            trace.push(TracePoint {
+                step: r.world.step_count(),
+                gripper: r.world.gripper_centre(),
+                entry,
+            })
+        },
+    );
+    let (folded, map) = fold_corrections(&done.chain);
     for point in &mut trace {
         point.entry = point.entry.and_then(|i| map.get(i).copied());
-    }
-    let mut plan: Vec<String> = Vec::new();
-    for entry in &chain {
-        if !plan.contains(&entry.says) {
-            plan.push(entry.says.clone());
-        }
     }
     let report = Report {
         scenario: spec.name.clone(),
         model: model.name.clone(),
-        success,
-        outcome: outcome.to_owned(),
-        steps: world.step_count(),
-        sim_seconds: world.time_s(),
+        success: done.outcome == Outcome::Attained,
+        outcome: done.outcome.as_str().to_owned(),
+        steps: robot.world.step_count(),
+        sim_seconds: robot.world.time_s(),
         // The reference is the simulator's task: the object to the green location.
         reference_steps: crate::bound::pick_and_place_tolerance(&spec.goal)
             .map(|tolerance| crate::pick_and_place_reference(&start, tolerance).steps),
+        plan: plain_plan(&done.chain),
         chain: folded,
-        full_chain: chain,
-        plan,
-        why_not: why,
+        full_chain: done.chain,
+        why_not: done.why_not,
     };
     Ok(Run {
         report,
         trace,
-        start,
-        end: world,
+        start: Some(start),
+        end: Some(robot.world),
+    })
+}
+
+/// The closed loop in the tank world.
+fn run_tank(scenario: &Scenario, tank: &TankSpec) -> Result<Run, ScenarioError> {
+    let spec = &scenario.file.spec;
+    let model = &scenario.model;
+    let mut world = Tank::new(tank.params, tank.setup).map_err(|source| {
+        let field = match &source {
+            TankError::NotPositive { field, .. }
+            | TankError::NotFinite { field, .. }
+            | TankError::OutsideTank { field, .. } => *field,
+            _ => "tank",
+        };
+        scenario.invalid(field, &source.to_string())
+    })?;
+    let binding =
+        Binding::new(model, &world).map_err(|e| scenario.invalid("model", &e.to_string()))?;
+    let done = qcm_agent::run(
+        &mut world,
+        &binding,
+        model,
+        &scenario.goal,
+        &agent_options(scenario, tank.params.dt_s),
+        |_, _| {},
+    );
+    let (folded, _) = fold_corrections(&done.chain);
+    let report = Report {
+        scenario: spec.name.clone(),
+        model: model.name.clone(),
+        success: done.outcome == Outcome::Attained,
+        outcome: done.outcome.as_str().to_owned(),
+        steps: world.step_count(),
+        sim_seconds: world.step_count() as f64 * tank.params.dt_s,
+        reference_steps: None,
+        plan: plain_plan(&done.chain),
+        chain: folded,
+        full_chain: done.chain,
+        why_not: done.why_not,
+    };
+    Ok(Run {
+        report,
+        trace: Vec::new(),
+        start: None,
+        end: None,
     })
 }
 

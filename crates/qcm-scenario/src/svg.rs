@@ -16,9 +16,16 @@ const PALETTE: [&str; 10] = [
     "#bcbd22", "#17becf",
 ];
 
-/// The run as an SVG document (no fonts or libraries needed to write it).
+/// The run as an SVG document (no fonts or libraries needed to write it); for a run outside the
+/// robot's world, a one-line document that says there is no drawing.
 pub fn svg(run: &Run) -> String {
-    let params = run.start.params();
+    let (Some(start), Some(end)) = (&run.start, &run.end) else {
+        // Only the robot's world has a picture.
+        return r#"<svg xmlns="http://www.w3.org/2000/svg" width="360" height="40"><text x="10" y="25" font-family="Helvetica, Arial, sans-serif" font-size="13">no drawing: this run is not in the robot's world</text></svg>
+"#
+        .to_owned();
+    };
+    let params = start.params();
     let arena = params.arena_m;
     let (w, h) = (
         arena.x * PX_PER_M + 2.0 * MARGIN,
@@ -45,9 +52,9 @@ pub fn svg(run: &Run) -> String {
         arena.y * PX_PER_M
     );
     // The wall: solid while it stands at the end, dashed when the run removed it, absent when it never stood.
-    let (gx, gy) = px(run.start.green());
-    if run.start.wall_there() {
-        let dash = if run.end.wall_there() {
+    let (gx, gy) = px(start.green());
+    if start.wall_there() {
+        let dash = if end.wall_there() {
             ""
         } else {
             r#" stroke-dasharray="6 5" stroke-opacity="0.5""#
@@ -61,19 +68,19 @@ pub fn svg(run: &Run) -> String {
     }
     circle(
         &mut out,
-        px(run.start.green()),
+        px(start.green()),
         params.green_radius_m,
         "#3cb043",
         "green location",
     );
     circle(
         &mut out,
-        px(run.start.button()),
+        px(start.button()),
         params.button_radius_m,
         "#e0281e",
         "red button",
     );
-    let (ox, oy) = px(run.start.object());
+    let (ox, oy) = px(start.object());
     let _ = writeln!(
         out,
         r##"<circle cx="{ox:.1}" cy="{oy:.1}" r="{:.1}" fill="none" stroke="#2a5bd7" stroke-dasharray="3 3"><title>object at the start</title></circle>"##,
@@ -81,7 +88,7 @@ pub fn svg(run: &Run) -> String {
     );
     circle(
         &mut out,
-        px(run.end.object()),
+        px(end.object()),
         params.object_radius_m,
         "#2a5bd7",
         "object at the end",
@@ -115,8 +122,8 @@ pub fn svg(run: &Run) -> String {
         stretch.push(px(t.gripper));
     }
     flush(&mut out, &stretch, current);
-    robot(&mut out, &run.start, &px, "#bbbbbb", "robot at the start");
-    robot(&mut out, &run.end, &px, "#444444", "robot at the end");
+    robot(&mut out, start, &px, "#bbbbbb", "robot at the start");
+    robot(&mut out, end, &px, "#444444", "robot at the end");
     // Legend: title line, then one line per chain entry.
     let mut y = h + LEGEND_LINE * 0.8;
     let r = &run.report;

@@ -58,7 +58,8 @@ fn run_layout(
     let spec = &scenario.file.spec;
     let outcome = run(&scenario)?;
     let bound_steps = crate::bound::pick_and_place_tolerance(&spec.goal)
-        .map(|tolerance_m| pick_and_place_lower_bound(&outcome.start, tolerance_m).steps);
+        .zip(outcome.start.as_ref())
+        .map(|(tolerance_m, start)| pick_and_place_lower_bound(start, tolerance_m).steps);
     let report = outcome.report;
     Ok(LayoutResult {
         index,

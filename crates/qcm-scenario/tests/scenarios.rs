@@ -45,7 +45,7 @@ fn without_face_first_the_robot_orbits_as_in_the_paper() {
     let scenario = qcm_scenario::Scenario::load(&path).expect("loads");
     let run = qcm_scenario::run(&scenario).expect("runs");
     assert_eq!(run.report.outcome, "step budget spent");
-    let green = run.start.green();
+    let green = run.start.as_ref().expect("a robot run").green();
     let mut winding = 0.0;
     for pair in run.trace.windows(2) {
         let (a, b) = (pair[0].gripper - green, pair[1].gripper - green);
@@ -65,6 +65,34 @@ fn failure_chains() {
             insta::assert_snapshot!(check(path));
         });
     });
+}
+
+#[test]
+fn tank_chains() {
+    insta::glob!("../../..", "scenarios/tank/*.ron", |path| {
+        insta::with_settings!({ omit_expression => true }, {
+            insta::assert_snapshot!(check(path));
+        });
+    });
+}
+
+/// The second world, with the same loop: every tank scenario attains its goal.
+#[test]
+fn every_tank_scenario_attains_its_goal() {
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/tank");
+    for entry in std::fs::read_dir(folder).expect("tank folder") {
+        let path = entry.expect("entry").path();
+        let scenario = qcm_scenario::Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
+        let r = qcm_scenario::run(&scenario)
+            .unwrap_or_else(|e| panic!("{e}"))
+            .report;
+        assert!(
+            r.success,
+            "{}: {}",
+            path.display(),
+            qcm_scenario::summary(&r)
+        );
+    }
 }
 
 #[test]

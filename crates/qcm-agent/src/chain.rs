@@ -1,0 +1,62 @@
+//! The subgoal chain of a run: one entry per change of the active subgoal or its actions, and the
+//! paper's reading of it, corrections folded in.
+
+use serde::Serialize;
+
+/// One entry of the subgoal chain: a change of the active subgoal or of its action.
+#[derive(Debug, Clone, PartialEq, Serialize)]
+pub struct ChainEntry {
+    /// The step at which it became active.
+    pub step: u64,
+    /// The variable of the active subgoal.
+    pub var: String,
+    /// The active subgoal, in the paper's notation.
+    pub goal: String,
+    /// The actions, as `drive = -` (several joined by `, `).
+    pub action: String,
+    /// The proposal's chain read as plain language.
+    pub says: String,
+    /// Corrections folded into this entry: short stretches on another subgoal after which
+    /// this one came back (see [`fold_corrections`]); 0 in a chain as it happened.
+    pub corrections: u32,
+}
+
+/// The chain as the paper lists it: an entry that comes back right after another one (`A B A`)
+/// absorbs the one between when that one held for fewer steps than it did: a correction made
+/// while working on it (re-facing a bearing that drifted, freeing a bumper), which it counts.
+/// Returns the folded chain and, for each entry of `full`, the index of the folded entry that
+/// holds it.
+pub fn fold_corrections(full: &[ChainEntry]) -> (Vec<ChainEntry>, Vec<usize>) {
+    // Steps each entry of `full` was active (the last one: until the run ended, unknown here).
+    let held: Vec<u64> = (0..full.len())
+        .map(|i| {
+            full.get(i + 1)
+                .map_or(1, |next| next.step.saturating_sub(full[i].step))
+        })
+        .collect();
+    // Each folded entry with the steps it held, corrections included.
+    let mut folded: Vec<(ChainEntry, u64)> = Vec::new();
+    let mut map = Vec::with_capacity(full.len());
+    let same = |a: &ChainEntry, b: &ChainEntry| a.var == b.var && a.action == b.action;
+    for (entry, &steps) in full.iter().zip(&held) {
+        let n = folded.len();
+        if n >= 2 && same(&folded[n - 2].0, entry) && folded[n - 1].1 < folded[n - 2].1 {
+            let Some((between, between_steps)) = folded.pop() else {
+                continue;
+            };
+            let back = &mut folded[n - 2];
+            back.0.corrections += between.corrections + 1;
+            back.0.goal = entry.goal.clone();
+            back.1 += between_steps + steps;
+            // What pointed at the folded entry now points at the one that absorbed it.
+            for slot in map.iter_mut().filter(|i| **i == n - 1) {
+                *slot = n - 2;
+            }
+            map.push(n - 2);
+        } else {
+            map.push(n);
+            folded.push((entry.clone(), steps));
+        }
+    }
+    (folded.into_iter().map(|(entry, _)| entry).collect(), map)
+}
