@@ -76,8 +76,8 @@ pub struct AgentRun {
 /// the budget is spent. `on_step(world, entry)` is called after every step with the index of the
 /// chain entry active at that step.
 ///
-/// A missing observation is planned with its last value (the world said nothing new); one never
-/// seen is missing for the planner, which reports the branches that need it.
+/// A missing observation is planned with its last value (the world said nothing new); while a
+/// value has never been seen, the agent waits (every action idle) for it.
 pub fn run<W: World>(
     world: &mut W,
     binding: &Binding,
@@ -112,6 +112,21 @@ pub fn run<W: World>(
             }
         }
         n_missing += u64::from(missing);
+        // A value never seen yet has no last value to stand in for it: wait (idle) until every
+        // observed variable has been reported once, within the budget.
+        if binding
+            .observed
+            .iter()
+            .any(|(id, _)| last[id.index()].is_none())
+        {
+            if steps >= options.max_steps {
+                break Outcome::BudgetSpent;
+            }
+            world.step(&vec![None; actions.len()]);
+            steps += 1;
+            on_step(world, chain.len().checked_sub(1));
+            continue;
+        }
         let state = State::from_fn(model, |name| model.id(name).and_then(|id| last[id.index()]));
         let plan = planner.plan(goal, &state);
         if plan.attained {

@@ -233,6 +233,10 @@ pub struct PlanOptions {
     /// The control period in seconds, for the finest bearing the reach rule asks for (`None`:
     /// no floor).
     pub step_s: Option<f64>,
+    /// The finest bearing, in degrees, the reach rule asks for whatever the control period
+    /// allows: a deadband for bearings that noisy sensors make flicker (about twice their noise's
+    /// standard deviation); default 0.
+    pub face_floor_deg: f64,
     /// Longest chain followed before the branch is cut as a loop (default 64).
     pub max_depth: usize,
 }
@@ -243,6 +247,7 @@ impl Default for PlanOptions {
             anti_orbit_tolerance: None,
             reach: true,
             step_s: None,
+            face_floor_deg: 0.0,
             max_depth: 64,
         }
     }

@@ -83,7 +83,8 @@ impl<'m> Planner<'m> {
                 // Accept a line that passes within the reach (or a bearing as fine as one
                 // control step can set); aim, when facing, at half the reach. The gap between
                 // the two is the hysteresis that keeps the robot from correcting every step.
-                let floor = self.step_turn(bearing, state).unwrap_or(0.0) / 2.0;
+                let floor = (self.step_turn(bearing, state).unwrap_or(0.0) / 2.0)
+                    .max(self.options.face_floor_deg);
                 let Some(now) = state.get(bearing) else {
                     return false;
                 };

@@ -122,6 +122,10 @@ pub struct ControlSpec {
     /// (see `qcm_plan::PlanOptions::reach`). With `reach: false` and no `anti_orbit_deg`, the
     /// robot approaches at whatever bearing it has, and may orbit as in the paper.
     pub reach: bool,
+    /// A deadband for the reach rule, in degrees: it never asks to face a bearing more finely
+    /// than this (default 0: as finely as one control step can turn). With noisy bearings, about
+    /// twice the noise's standard deviation keeps the robot from correcting on noise.
+    pub face_floor_deg: f64,
 }
 
 impl Default for ControlSpec {
@@ -131,6 +135,7 @@ impl Default for ControlSpec {
             persistence: Persistence::default(),
             anti_orbit_deg: None,
             reach: true,
+            face_floor_deg: 0.0,
         }
     }
 }

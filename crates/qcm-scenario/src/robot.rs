@@ -28,13 +28,10 @@ impl qcm_world::World for RobotWorld {
         }]
     }
 
+    /// What the sensors report, with the world's noise and dropped observations (exactly the
+    /// observation when its faults are off).
     fn sense(&mut self) -> Vec<Option<f64>> {
-        self.world
-            .observe()
-            .values()
-            .into_iter()
-            .map(Some)
-            .collect()
+        self.world.sense().values().to_vec()
     }
 
     /// The drive skill: `0` forward, `-` turn left, `+` turn right, `None` stop.

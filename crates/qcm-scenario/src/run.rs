@@ -100,6 +100,12 @@ impl Scenario {
         if spec.goal.is_empty() {
             return Err(invalid_field("goal", "the goal has no goal state"));
         }
+        if !(spec.control.face_floor_deg.is_finite() && spec.control.face_floor_deg >= 0.0) {
+            return Err(invalid_field(
+                "face_floor_deg",
+                "face_floor_deg must be a finite number of degrees >= 0",
+            ));
+        }
         if spec
             .control
             .anti_orbit_deg
@@ -265,6 +271,7 @@ fn agent_options(scenario: &Scenario, step_s: f64) -> AgentOptions {
             anti_orbit_tolerance: control.anti_orbit_deg,
             reach: control.reach,
             step_s: Some(step_s),
+            face_floor_deg: control.face_floor_deg,
             ..PlanOptions::default()
         },
         persistence: control.persistence,
@@ -294,9 +301,13 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
     let model = &scenario.model;
     let world = World::new(spec.world, spec.layout).map_err(|source| {
         let field = sim_error_field(&source);
-        let (line, column) = scenario
-            .file
-            .position_of_field(field.split('.').next().unwrap_or(field));
+        // `arena_m.x` is found at `arena_m`; a fault's name (`faults.slip`) is unique on its own.
+        let at = match field.split_once('.') {
+            Some(("faults", leaf)) => leaf,
+            Some((head, _)) => head,
+            None => field,
+        };
+        let (line, column) = scenario.file.position_of_field(at);
         ScenarioError::World {
             file: scenario.file.path.clone(),
             line,
@@ -407,6 +418,8 @@ fn sim_error_field(error: &SimError) -> &'static str {
     match error {
         SimError::NotPositive { field, .. }
         | SimError::NotFinite { field, .. }
+        | SimError::NotNonNegative { field, .. }
+        | SimError::NotFraction { field, .. }
         | SimError::OutsideArena { field, .. } => field,
         SimError::WallTooThick { .. } => "wall_thickness_m",
         SimError::RobotOverlapsWall { .. } => "robot",

@@ -48,13 +48,27 @@ pub fn with_layout(scenario: &Scenario, layout: Layout) -> Scenario {
     out
 }
 
+/// The world of layout `index`: the scenario's, with the faults drawing from a stream of their
+/// own (the fault seed mixed with the index), so that a fault rate means the same in every run
+/// instead of striking every run at the same steps.
+fn layout_world(world: &qcm_sim::WorldParams, index: usize) -> qcm_sim::WorldParams {
+    let mut world = *world;
+    world.faults.seed = world
+        .faults
+        .seed
+        .wrapping_mul(0x9E37_79B9_7F4A_7C15)
+        .wrapping_add(index as u64);
+    world
+}
+
 /// Runs layout `index` of a sweep.
 fn run_layout(
     scenario: &Scenario,
     index: usize,
     layout: Layout,
 ) -> Result<LayoutResult, ScenarioError> {
-    let scenario = with_layout(scenario, layout);
+    let mut scenario = with_layout(scenario, layout);
+    scenario.file.spec.world = layout_world(&scenario.file.spec.world, index);
     let spec = &scenario.file.spec;
     let outcome = run(&scenario)?;
     let bound_steps = crate::bound::pick_and_place_tolerance(&spec.goal)
@@ -327,6 +341,7 @@ pub fn layout_scenario_ron(
         doc: doc.clone(),
         model: model.to_owned(),
         layout: result.layout,
+        world: layout_world(&scenario.file.spec.world, result.index),
         ..scenario.file.spec.clone()
     };
     let config = ron::ser::PrettyConfig::new().struct_names(false);

@@ -76,11 +76,23 @@ fn tank_chains() {
     });
 }
 
-/// The second world, with the same loop: every tank scenario attains its goal.
+/// The canonical task in a world that is not perfect (noise, dropouts, slip, knocks, the wall
+/// closing again): recovery comes from the model, and the chain shows it.
 #[test]
-fn every_tank_scenario_attains_its_goal() {
-    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/tank");
-    for entry in std::fs::read_dir(folder).expect("tank folder") {
+fn fault_chains() {
+    insta::glob!("../../..", "scenarios/faults/*.ron", |path| {
+        insta::with_settings!({ omit_expression => true }, {
+            insta::assert_snapshot!(check(path));
+        });
+    });
+}
+
+/// Every scenario of `folder` attains its goal.
+fn all_attain(folder: &str) {
+    let folder = Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../")
+        .join(folder);
+    for entry in std::fs::read_dir(folder).expect("scenario folder") {
         let path = entry.expect("entry").path();
         let scenario = qcm_scenario::Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
         let r = qcm_scenario::run(&scenario)
@@ -93,6 +105,17 @@ fn every_tank_scenario_attains_its_goal() {
             qcm_scenario::summary(&r)
         );
     }
+}
+
+/// The second world, with the same loop: every tank scenario attains its goal.
+#[test]
+fn every_tank_scenario_attains_its_goal() {
+    all_attain("scenarios/tank");
+}
+
+#[test]
+fn every_fault_scenario_attains_its_goal() {
+    all_attain("scenarios/faults");
 }
 
 #[test]
