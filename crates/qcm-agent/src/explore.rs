@@ -76,19 +76,20 @@ impl Chooser for Babble {
 }
 
 /// Records `steps` steps of exploration in episodes of `episode_steps`, each in a world that
-/// `new_episode` builds (a random start, say), with every random choice drawn from `seed`.
+/// `new_episode` builds (a random start, say; its error ends the exploration), with every random
+/// choice drawn from `seed`.
 ///
 /// The trace's columns are the model's action variables, then its observed variables (its
 /// schema's order); a missing observation is written as its last value in the episode (the
 /// first row of an episode needs every value). `progress` is told the steps done so far.
-pub fn explore_world<W: World>(
+pub fn explore_world<W: World, E>(
     model: &Model,
     binding: &Binding,
-    mut new_episode: impl FnMut(&mut ChaCha8Rng) -> W,
+    mut new_episode: impl FnMut(&mut ChaCha8Rng) -> Result<W, E>,
     chooser: &mut dyn Chooser,
     (steps, episode_steps, seed): (u64, u64, u64),
     progress: &mut dyn FnMut(u64),
-) -> Trace {
+) -> Result<Trace, E> {
     let columns: Vec<String> = model
         .actions()
         .chain(model.observed())
@@ -98,7 +99,7 @@ pub fn explore_world<W: World>(
     let mut rng = ChaCha8Rng::seed_from_u64(seed);
     let mut done = 0u64;
     while done < steps {
-        let mut world = new_episode(&mut rng);
+        let mut world = new_episode(&mut rng)?;
         trace.step_s = Some(world.step_s());
         chooser.reset(&mut rng);
         trace.start_episode();
@@ -129,5 +130,5 @@ pub fn explore_world<W: World>(
             }
         }
     }
-    trace
+    Ok(trace)
 }

@@ -111,6 +111,9 @@ pub fn explore(
     if let Some(tank) = scenario.file.spec.tank {
         return explore_tank(scenario, tank, options, progress);
     }
+    if let Some(process) = &scenario.file.spec.process {
+        return explore_process(scenario, process, options, progress);
+    }
     let mut chooser: Box<dyn Chooser> = match options.policy {
         Policy::Babble => Box::new(Babble::default()),
         Policy::Guided => Box::new(Guided::default()),
@@ -149,7 +152,7 @@ fn explore_tank(
             level_m: rng.random_range(0.0..=params.rim_m),
             temp_c: params.ambient_c + rng.random_range(0.0..60.0),
         };
-        qcm_tank::Tank::new(params, setup).unwrap_or_else(|_| first.clone())
+        Ok::<_, ScenarioError>(qcm_tank::Tank::new(params, setup).unwrap_or_else(|_| first.clone()))
     };
     let trace = qcm_agent::explore_world(
         &scenario.model,
@@ -158,7 +161,41 @@ fn explore_tank(
         &mut babble,
         (options.steps, options.episode_steps, options.seed),
         progress,
-    );
+    )?;
+    Ok(Exploration {
+        trace,
+        schema: schema_of(scenario),
+    })
+}
+
+/// Explores a world in another process with the generic babbler: every episode is a new run of
+/// the process (its own start).
+fn explore_process(
+    scenario: &Scenario,
+    process: &crate::file::ProcessSpec,
+    options: &ExploreOptions,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Exploration, ScenarioError> {
+    if options.policy != Policy::Babble {
+        return Err(scenario.invalid(
+            "process",
+            "only the babble policy explores a world in another process",
+        ));
+    }
+    let start = || crate::run::start_process(scenario, process);
+    let first = start()?;
+    let binding = qcm_agent::Binding::new(&scenario.model, &first)
+        .map_err(|e| scenario.invalid("model", &e.to_string()))?;
+    let mut babble = qcm_agent::Babble::new(&first);
+    drop(first);
+    let trace = qcm_agent::explore_world(
+        &scenario.model,
+        &binding,
+        |_rng: &mut ChaCha8Rng| start(),
+        &mut babble,
+        (options.steps, options.episode_steps, options.seed),
+        progress,
+    )?;
     Ok(Exploration {
         trace,
         schema: schema_of(scenario),

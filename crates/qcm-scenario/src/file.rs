@@ -30,6 +30,10 @@ pub struct ScenarioSpec {
     /// has no `layout` and no `world`.
     #[serde(default)]
     pub tank: Option<TankSpec>,
+    /// A world in another process instead of the robot's (see `qcm_process` for the protocol).
+    /// A scenario with a process has no `layout` and no `world`.
+    #[serde(default)]
+    pub process: Option<ProcessSpec>,
     /// Sizes and speeds of the world; every field has a documented default.
     #[serde(default)]
     pub world: WorldParams,
@@ -49,6 +53,22 @@ pub struct TankSpec {
     /// Sizes and rates; every field has a default.
     #[serde(default)]
     pub params: TankParams,
+}
+
+/// A world in another process.
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ProcessSpec {
+    /// The program and its arguments, run in the scenario file's folder:
+    /// `["python3", "../../examples/worlds/thermostat.py"]`.
+    pub command: Vec<String>,
+    /// Seconds to wait for each line of the process before it counts as hung (default 5).
+    #[serde(default = "five_s")]
+    pub timeout_s: f64,
+}
+
+fn five_s() -> f64 {
+    5.0
 }
 
 /// The layout a scenario without one gets: never used, since only a tank scenario may leave
@@ -185,23 +205,38 @@ impl ScenarioFile {
                 message: message.to_owned(),
             }
         };
-        match (file.spec.tank.is_some(), file.field_at("layout").is_some()) {
-            (false, false) => {
+        let other_world = if file.spec.tank.is_some() {
+            Some("tank")
+        } else if file.spec.process.is_some() {
+            Some("process")
+        } else {
+            None
+        };
+        match (other_world, file.field_at("layout").is_some()) {
+            _ if file.spec.tank.is_some() && file.spec.process.is_some() => {
+                return Err(misfit(
+                    "process",
+                    "a scenario has a `tank` or a `process`, not both",
+                ));
+            }
+            (None, false) => {
                 return Err(misfit(
                     "name",
-                    "the scenario has neither a `layout` (the robot's world) nor a `tank`",
+                    "the scenario has neither a `layout` (the robot's world) nor a `tank` nor a `process`",
                 ));
             }
-            (true, true) => {
+            (Some(kind), true) => {
                 return Err(misfit(
                     "layout",
-                    "a scenario with a `tank` has no `layout` (that is the robot's world)",
+                    &format!(
+                        "a scenario with a `{kind}` has no `layout` (that is the robot's world)"
+                    ),
                 ));
             }
-            (true, false) if file.field_at("world").is_some() => {
+            (Some(kind), false) if file.field_at("world").is_some() => {
                 return Err(misfit(
                     "world",
-                    "a scenario with a `tank` has no `world` (its parameters go in `tank.params`)",
+                    &format!("a scenario with a `{kind}` has no `world` (that is the robot's)"),
                 ));
             }
             _ => {}

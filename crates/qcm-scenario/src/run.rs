@@ -12,9 +12,10 @@ use qcm_tank::{Tank, TankError};
 use serde::Serialize;
 
 use crate::error::ScenarioError;
-use crate::file::{GoalSpec, ScenarioFile, TankSpec};
+use crate::file::{GoalSpec, ProcessSpec, ScenarioFile, TankSpec};
 use crate::robot::RobotWorld;
 use qcm_model::line_col;
+use qcm_process::ProcessWorld;
 
 /// A scenario ready to run: its file, its validated model and goal.
 #[derive(Debug, Clone)]
@@ -153,15 +154,15 @@ impl Scenario {
             })?;
             goal.push(subgoal);
         }
-        // The tank's actions are its own (valve, heater); the robot's is the one the drive
-        // skill executes.
-        let action_name = match spec.tank {
-            Some(_) => model
+        // Another world's actions are its own (the tank's valve and heater); the robot's is
+        // the one the drive skill executes.
+        let action_name = match spec.tank.is_some() || spec.process.is_some() {
+            true => model
                 .actions()
                 .next()
                 .map(|id| model.name(id).to_owned())
                 .unwrap_or_default(),
-            None => spec.control.action.clone(),
+            false => spec.control.action.clone(),
         };
         let action = model
             .id(&action_name)
@@ -175,6 +176,7 @@ impl Scenario {
                     name: spec.control.action.clone(),
                 }
             })?;
+        // A process names its observations only once it runs: they are bound then.
         let observed: &[&str] = match spec.tank {
             Some(_) => &qcm_tank::OBSERVED,
             None => &Observation::NAMES,
@@ -182,7 +184,7 @@ impl Scenario {
         if let Some(name) = model
             .observed()
             .map(|id| model.name(id))
-            .find(|n| !observed.contains(n))
+            .find(|n| spec.process.is_none() && !observed.contains(n))
         {
             // A name made by a template is not in the text: point at the instance's argument instead.
             let offset = std::iter::once(name)
@@ -297,6 +299,9 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
     if let Some(tank) = &scenario.file.spec.tank {
         return run_tank(scenario, tank);
     }
+    if let Some(process) = &scenario.file.spec.process {
+        return run_process(scenario, process);
+    }
     let spec = &scenario.file.spec;
     let model = &scenario.model;
     let world = World::new(spec.world, spec.layout).map_err(|source| {
@@ -365,6 +370,62 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
         trace,
         start: Some(start),
         end: Some(robot.world),
+    })
+}
+
+/// Starts a scenario's world process in the scenario file's folder.
+pub(crate) fn start_process(
+    scenario: &Scenario,
+    process: &ProcessSpec,
+) -> Result<ProcessWorld, ScenarioError> {
+    let dir = scenario.file.path.parent().unwrap_or(Path::new("."));
+    let dir = if dir.as_os_str().is_empty() {
+        Path::new(".")
+    } else {
+        dir
+    };
+    ProcessWorld::start(&process.command, dir, process.timeout_s)
+        .map_err(|e| scenario.invalid("process", &e.to_string()))
+}
+
+/// The closed loop in a world in another process.
+fn run_process(scenario: &Scenario, process: &ProcessSpec) -> Result<Run, ScenarioError> {
+    let spec = &scenario.file.spec;
+    let model = &scenario.model;
+    let mut world = start_process(scenario, process)?;
+    let binding =
+        Binding::new(model, &world).map_err(|e| scenario.invalid("model", &e.to_string()))?;
+    let step_s = qcm_world::World::step_s(&world);
+    let done = qcm_agent::run(
+        &mut world,
+        &binding,
+        model,
+        &scenario.goal,
+        &agent_options(scenario, step_s),
+        |_, _| {},
+    );
+    if let Some(error) = world.error() {
+        return Err(scenario.invalid("process", &error.to_string()));
+    }
+    let (folded, _) = fold_corrections(&done.chain);
+    let report = Report {
+        scenario: spec.name.clone(),
+        model: model.name.clone(),
+        success: done.outcome == Outcome::Attained,
+        outcome: done.outcome.as_str().to_owned(),
+        steps: done.steps,
+        sim_seconds: done.steps as f64 * step_s,
+        reference_steps: None,
+        plan: plain_plan(&done.chain),
+        chain: folded,
+        full_chain: done.chain,
+        why_not: done.why_not,
+    };
+    Ok(Run {
+        report,
+        trace: Vec::new(),
+        start: None,
+        end: None,
     })
 }
 

@@ -118,6 +118,21 @@ fn every_fault_scenario_attains_its_goal() {
     all_attain("scenarios/faults");
 }
 
+/// A world in another process (Python), through the same loop.
+#[test]
+fn every_process_scenario_attains_its_goal() {
+    all_attain("scenarios/process");
+}
+
+#[test]
+fn process_chains() {
+    insta::glob!("../../..", "scenarios/process/*.ron", |path| {
+        insta::with_settings!({ omit_expression => true }, {
+            insta::assert_snapshot!(check(path));
+        });
+    });
+}
+
 #[test]
 fn goal_suite_chains() {
     insta::glob!("../../..", "scenarios/goals/*.ron", |path| {
