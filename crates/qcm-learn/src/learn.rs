@@ -12,7 +12,7 @@ use qcm_model::{Model, VarKind};
 use crate::LearnError;
 use crate::samples::{Samples, samples};
 use crate::trace::Trace;
-use crate::tree::{Bound, Leaf, Tree, TreeOptions, grow, row_output};
+use crate::tree::{Bound, Leaf, Sorted, Tree, TreeOptions, grow, read_row};
 
 /// Options of the learner; every field documents its default.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -20,16 +20,22 @@ pub struct LearnOptions {
     /// A change smaller than this (in the variable's units per step) counts as zero (default 1e-6).
     pub deadband: f64,
     /// Share of contradicting samples a truth-table row tolerates before it is written as
-    /// ambiguous (default 0.05).
+    /// ambiguous (default 0.05); contradicting samples within it earn no region, wherever they
+    /// lie (see [`crate::tree`]).
     pub noise: f64,
-    /// Share of contradicting samples a row of an event (a discrete variable's change)
-    /// tolerates (default 0.25): events hang on state nobody observes (a sensor that must be
-    /// cleared before it fires again), so they are less pure than motion.
+    /// Share of its samples in which an event (a discrete variable's change) must happen for a
+    /// row to read as that event (default 0.25, see [`crate::tree::event_output`]): events hang
+    /// on state nobody observes (a sensor that must be cleared before it fires again) and on
+    /// zones that are not boxes, so they are less pure than motion.
     pub event_noise: f64,
-    /// A context split must fix at least this many samples (default 3).
+    /// Each side of a context cut must hold at least this many samples (default 3); whether
+    /// the cut is made is for the description-length criterion to say (see [`crate::tree`]).
     pub min_support: u32,
     /// Deepest context split (default 8).
     pub max_depth: usize,
+    /// Values of a continuous variable closer than this (in its units) are one value: no
+    /// operating region is narrower (default 1e-6, the precision landmarks are written with).
+    pub resolution: f64,
 }
 
 impl Default for LearnOptions {
@@ -40,6 +46,7 @@ impl Default for LearnOptions {
             event_noise: 0.25,
             min_support: 3,
             max_depth: 8,
+            resolution: 1e-6,
         }
     }
 }
@@ -88,7 +95,15 @@ pub fn learn(
     let data = samples(&model, trace, options.deadband)?;
     let mut relations = Vec::new();
     let mut reports = Vec::new();
-    let contexts: Vec<usize> = (0..data.observed.len()).collect();
+    // Ties between equally good splits go to the variable first by name, so that the model does
+    // not depend on the order the schema lists its variables in.
+    let mut contexts: Vec<usize> = (0..data.observed.len()).collect();
+    contexts.sort_by(|a, b| {
+        model
+            .name(data.observed[*a])
+            .cmp(model.name(data.observed[*b]))
+    });
+    let sorted = Sorted::new(&data, &contexts);
     let root: Vec<(usize, Bound)> = data
         .observed
         .iter()
@@ -105,6 +120,7 @@ pub fn learn(
         noise: options.noise,
         min_support: options.min_support,
         max_depth: options.max_depth,
+        resolution: options.resolution,
         events: false,
     };
     for target in 0..data.observed.len() {
@@ -114,18 +130,21 @@ pub fn learn(
         } else {
             options.noise
         };
+        // A quantity's flow is learned away from the steps where an event made it jump.
+        let skip = (!events).then_some(data.jump[target].as_slice());
         let tree = grow(
             &data,
+            &sorted,
             target,
-            &contexts,
             &root,
+            skip,
             TreeOptions {
-                events,
                 noise,
+                events,
                 ..tree_options
             },
         );
-        let (relation, report) = relation(&model, &data, target, &tree, noise);
+        let (relation, report) = relation(&model, &data, target, &tree, noise, events);
         relations.push(relation);
         reports.push(report);
     }
@@ -200,7 +219,7 @@ fn rates(
                 Bound::Signs(signs) => signs.contains(Sign::of(x)),
             }
         });
-        if !inside {
+        if !inside || data.jump[target][i] {
             continue;
         }
         let signs = data.tuple_signs(data.tuple[i]);
@@ -235,7 +254,14 @@ fn median_of(values: &mut [f32]) -> f32 {
     values[values.len() / 2]
 }
 
-fn action_matters(data: &Samples, leaves: &[Leaf], a: usize, domain: SignSet, noise: f64) -> bool {
+fn action_matters(
+    data: &Samples,
+    leaves: &[Leaf],
+    a: usize,
+    domain: SignSet,
+    noise: f64,
+    events: bool,
+) -> bool {
     let n_actions = data.actions.len();
     let stride = 3u32.pow((n_actions - 1 - a) as u32);
     leaves.iter().any(|leaf| {
@@ -244,9 +270,10 @@ fn action_matters(data: &Samples, leaves: &[Leaf], a: usize, domain: SignSet, no
             let outputs: Vec<Option<SignSet>> = (0..3u32)
                 .filter(|d| domain.contains(Sign::ALL[*d as usize]))
                 .map(|d| {
-                    row_output(
-                        &leaf.counts[(t - digit * stride + d * stride) as usize],
+                    read_row(
+                        &leaf.visits[(t - digit * stride + d * stride) as usize],
                         noise,
+                        events,
                     )
                 })
                 .collect();
@@ -263,6 +290,7 @@ fn relation(
     target: usize,
     tree: &Tree,
     noise: f64,
+    events: bool,
 ) -> (RelationSpec, RelationReport) {
     let name = |j: usize| model.name(data.observed[j]).to_owned();
     let kept: Vec<usize> = (0..data.actions.len())
@@ -273,6 +301,7 @@ fn relation(
                 *a,
                 model.signs_of(data.actions[*a]),
                 noise,
+                events,
             )
         })
         .collect();
@@ -284,8 +313,9 @@ fn relation(
     let mut n_ambiguous = 0;
     let mut regions = Vec::new();
     for leaf in &tree.leaves {
-        // Rows over the kept parents: counts summed over the dropped actions.
-        let mut rows: BTreeMap<Vec<Sign>, [u32; 3]> = BTreeMap::new();
+        // Rows over the kept parents: counts (and an event's stays) summed over the dropped
+        // actions.
+        let mut rows: BTreeMap<Vec<Sign>, ([u32; 3], [u32; 3])> = BTreeMap::new();
         for t in 0..data.n_tuples() as u32 {
             let signs = data.tuple_signs(t);
             // Only the signs each action can take make rows.
@@ -297,17 +327,18 @@ fn relation(
                 continue;
             }
             let key: Vec<Sign> = kept.iter().map(|a| signs[*a]).collect();
-            let entry = rows.entry(key).or_insert([0; 3]);
-            for (slot, c) in entry.iter_mut().zip(leaf.counts[t as usize]) {
-                *slot += c;
+            let (counts, visits) = rows.entry(key).or_insert(([0; 3], [0; 3]));
+            for y in 0..3 {
+                counts[y] += leaf.counts[t as usize][y];
+                visits[y] += leaf.visits[t as usize][y];
             }
         }
         let mut table = Vec::new();
         let mut evidence = BTreeMap::new();
-        for (key, counts) in &rows {
+        for (key, (counts, visits)) in &rows {
             let row = Sign::format_row(key);
             let total: u32 = counts.iter().sum();
-            match row_output(counts, noise) {
+            match read_row(visits, noise, events) {
                 None => {
                     n_unknown += 1;
                     table.push((row, qcm_model::UNKNOWN.to_owned()));
@@ -316,12 +347,21 @@ fn relation(
                     if out.single().is_none() {
                         n_ambiguous += 1;
                     }
-                    let max = counts.iter().max().copied().unwrap_or(0);
+                    // Purity: the share of what the row was read from (samples, or an event's
+                    // stays) that shows its sign.
+                    let read: u32 = visits.iter().sum();
+                    let agree: u32 = Sign::ALL
+                        .iter()
+                        .zip(visits)
+                        .filter(|(s, _)| out.contains(**s))
+                        .map(|(_, c)| *c)
+                        .max()
+                        .unwrap_or(0);
                     evidence.insert(
                         row.clone(),
                         Evidence {
                             support: u64::from(total),
-                            purity: round3(f64::from(max) / f64::from(total)),
+                            purity: round3(f64::from(agree) / f64::from(read.max(1))),
                         },
                     );
                     table.push((row, out.to_string()));

@@ -7,10 +7,16 @@
 //! - the actions it depends on (the parents of a qualitative-deterministic function);
 //! - where that function is not the same across the state space, the context: which variables
 //!   and which landmarks split the samples into operating regions with deterministic truth
-//!   tables ([`tree`]), each landmark midway between the nearest samples that behave differently,
-//!   with that half-gap as its uncertainty;
+//!   tables ([`tree`]). A cut is kept only when it pays for itself in description length (an
+//!   MDL criterion in the manner of Fayyad & Irani), so the model has the fewest context
+//!   variables and regions the data support; each landmark sits where the behaviour changes,
+//!   with its uncertainty;
 //! - for every truth-table row, its support and purity; rows never observed are `unknown`, and
 //!   rows with more contradicting samples than the noise share allows are ambiguous.
+//!
+//! Samples that repeat the one before (the world holding the agent still) count once, and a
+//! quantity's relation leaves out the steps where an event happened (a discrete variable
+//! changed): what the values do then is the event's doing, not the actions'.
 //!
 //! The output is a [`qcm_model::spec::ModelSpec`] in the same format the planner reads. The
 //! learner is generic: it knows nothing of robots or of any simulator; what the variables are

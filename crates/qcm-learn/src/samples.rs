@@ -25,6 +25,18 @@ pub struct Samples {
     /// `rate[j][i]`: magnitude of that change per second (per row when the trace's step is
     /// not known), for the typical rates of learned rows.
     pub rate: Vec<Vec<f32>>,
+    /// `repeat[i]`: sample `i` is the previous sample of its episode again (the same context,
+    /// actions and change signs, as when the world holds the agent still). A repeat is no new
+    /// evidence about where behaviours change: the tree counts it once.
+    pub repeat: Vec<bool>,
+    /// `jump[j][i]`: observed variable `j` jumps from sample `i` to the next: a discrete
+    /// variable changes there (an event: a grip, a press) and `j` changes by more than it ever
+    /// does at a step without one. Such a change is the event's doing (a gripped object snaps
+    /// into the gripper), not the actions' flow, so `j`'s relation leaves it out; a change the
+    /// flow could have made stays (a carried object that the wall stops where it is dropped).
+    pub jump: Vec<Vec<bool>>,
+    /// `episode[i]`: the episode sample `i` belongs to, counted from 0.
+    pub episode: Vec<u32>,
     /// Episodes in the trace.
     pub n_episodes: usize,
 }
@@ -84,12 +96,16 @@ pub fn samples(model: &Model, trace: &Trace, deadband: f64) -> Result<Samples, L
         change: vec![Vec::new(); observed.len()],
         rate: vec![Vec::new(); observed.len()],
         tuple: Vec::new(),
+        repeat: Vec::new(),
+        jump: Vec::new(),
+        episode: Vec::new(),
         observed,
         actions,
         n_episodes: trace.episodes.len(),
     };
     let step_s = trace.step_s.filter(|s| *s > 0.0).unwrap_or(1.0);
-    for episode in &trace.episodes {
+    for (e, episode) in trace.episodes.iter().enumerate() {
+        let first = out.tuple.len();
         for pair in episode.windows(2) {
             let (now, next) = (&pair[0], &pair[1]);
             let tuple = act_cols.iter().fold(0u32, |acc, &c| {
@@ -111,7 +127,40 @@ pub fn samples(model: &Model, trace: &Trace, deadband: f64) -> Result<Samples, L
                 out.change[j].push((Sign::of_with_deadband(delta, band).value() + 1) as u8);
                 out.rate[j].push((delta.abs() / step_s) as f32);
             }
+            let i = out.tuple.len() - 1;
+            let repeat = i > first
+                && out.tuple[i] == out.tuple[i - 1]
+                && (0..out.observed.len()).all(|j| {
+                    out.context[j][i] == out.context[j][i - 1]
+                        && out.change[j][i] == out.change[j][i - 1]
+                });
+            out.repeat.push(repeat);
+            out.episode.push(e as u32);
         }
     }
+    let event: Vec<bool> = (0..out.len())
+        .map(|i| {
+            out.observed
+                .iter()
+                .enumerate()
+                .any(|(j, id)| model.var(*id).kind == VarKind::Discrete && out.change[j][i] != 1)
+        })
+        .collect();
+    out.jump = out
+        .rate
+        .iter()
+        .map(|rates| {
+            let flow_max = rates
+                .iter()
+                .zip(&event)
+                .filter(|(_, e)| !**e)
+                .fold(0.0f32, |m, (r, _)| m.max(*r));
+            rates
+                .iter()
+                .zip(&event)
+                .map(|(r, e)| *e && *r > flow_max)
+                .collect()
+        })
+        .collect();
     Ok(out)
 }

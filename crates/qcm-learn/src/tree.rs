@@ -1,20 +1,79 @@
-//! Operating regions from samples: a tree that splits the context space at landmarks until each
-//! part has a qualitatively deterministic truth table.
+//! Operating regions from samples: a tree that cuts the context space at landmarks, where each cut
+//! must pay for itself in description length.
 //!
-//! A node's *loss* is the number of samples whose change sign differs from the majority sign of
-//! their action tuple in that node. A split is placed where it lowers the loss most; among
-//! boundaries that lower it equally (a plateau between the nearest samples that behave
-//! differently), the landmark is put in the middle, and half the plateau's width is its
-//! uncertainty. When no single split lowers the loss enough, but a rare behaviour (a grip, a
-//! button press) was seen often enough, the tree *peels* toward it: it cuts away the part of
-//! the space where it never happens, one condition at a time, until a box holds it. After
-//! growing, a subtree that fixes fewer than `min_support` samples is pruned back to a leaf, so
-//! a few contradicting samples (noise) do not earn a region of their own, while a rare event
-//! that always happens in one part of the space does.
+//! # The criterion
+//!
+//! What a region has to explain is the sign of the target's change at each of its samples; the
+//! action tuple of a sample is given. A set of samples `S` codes these labels in
+//!
+//! ```text
+//! L(S) = Σ_t Σ_y −n_ty·log2 q_ty   bits,
+//! ```
+//!
+//! where `n_ty` counts the samples of tuple `t` whose change has sign `y` and `q_ty` is the
+//! share the code gives that sign. For an event (a discrete variable's change) `q_ty` is the
+//! sign's frequency `n_ty / n_t`, so `L(S) = Σ_t n_t·H(S_t)`. For a quantity's change, a sign
+//! other than the tuple's majority is given at least the tolerated share `noise` (and the
+//! majority what remains): contradicting samples within the tolerance then cost the same
+//! however the samples are cut, and only a cut that gives some sign more than the tolerance
+//! anywhere can save bits. That is "the fewest regions consistent with the tolerated noise".
+//!
+//! A cut of `S` into `S1` and `S2` at a landmark on one variable pays when the bits it saves
+//! exceed the bits that describe it (the MDL stopping rule of Fayyad & Irani, 1993, with the
+//! class entropy taken per action tuple):
+//!
+//! ```text
+//! L(S) − L(S1) − L(S2)  >  log2 B + log2 m + Σ_t [ log2(3^k_t − 2) − k_t·H(S_t) + k1_t·H(S1_t) + k2_t·H(S2_t) ]
+//! ```
+//!
+//! `B` is the number of places the cut could go (distinct values of the variable in `S`, less
+//! one); `m` the number of context variables, paid once per node to name the one it splits on;
+//! `k_t`, `k1_t`, `k2_t` the numbers of signs tuple `t` shows in `S`, `S1` and `S2` (the sum
+//! says which signs each side holds and at what frequencies).
+//!
+//! # Growing
+//!
+//! A region is an interval on each variable, so at each node every context variable is judged
+//! by its best cut and, where it pays, one more cut on either side of it (a band: two landmarks,
+//! such as the front between two bearings). The pair is judged as one, so a band can pay for
+//! its two cuts when neither pays alone. The variable that saves the most bits wins, ties going
+//! to fewer cuts and then to the variable first by name: of two correlated variables that both
+//! separate the behaviours, the one that does it with fewer regions and purer rows. Each part
+//! is then grown in turn, choosing again among every variable; a variable is not judged by how
+//! many cuts it could make, which would favour a proxy that names every place the system
+//! happened to sit. A continuous variable's interval must span more than `resolution` among its
+//! samples: a region is never a point.
+//!
+//! The criterion tells noise from a region by how the contradicting samples lie, not by their
+//! share: samples scattered along every axis lower no interval's code, while a contiguous block
+//! of samples that behave alike does, however small a share of its parent it is, once it is
+//! large enough to pay for its landmarks. A rare event (a grip, a press) is such a block:
+//! cutting around it saves the bits of every sample where it did not happen.
+//!
+//! # Landmarks
+//!
+//! A landmark goes where the behaviour changes: in the middle of the stretch where a cut costs
+//! at most [`LIKELY_BITS`] more than the best one (a likelihood interval), with half that stretch
+//! as its uncertainty. Without noise that is the gap between the nearest samples on either side
+//! that behave like their side; samples whose behaviour is the same on both sides (a tuple the
+//! context does not affect) say nothing about where the border is. Once the tree is grown each
+//! landmark is placed again in context: only the leaves across it that read differently tell
+//! where it is, through their samples inside both of them on every other variable.
+//!
+//! # Fewest regions
+//!
+//! After a node's parts are grown, neighbouring parts that ended as single leaves whose rows
+//! read the same (see [`read_row`]: within the tolerated noise share; a row one of them never
+//! saw reads like anything) are merged again, and the landmark between them dropped: the code
+//! lengths see differences of frequency, the model keeps only differences of sign.
 
 use qcm_algebra::{Sign, SignSet};
 
 use crate::samples::Samples;
+
+/// How many bits above the shortest code a cut may cost and still be a likely place for a
+/// border: `1.92 / ln 2`, the 95% likelihood interval of one parameter (`χ²₁ = 3.84`).
+pub const LIKELY_BITS: f64 = 2.77;
 
 /// What bounds one context variable in a leaf.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -32,6 +91,12 @@ pub struct Leaf {
     pub bounds: Vec<(usize, Bound)>,
     /// `counts[tuple][sign]`: samples of each change sign (`-`, `0`, `+`) per action tuple.
     pub counts: Vec<[u32; 3]>,
+    /// `visits[tuple][sign]`, for an event: the stays in the leaf with the same actions (runs
+    /// of consecutive steps) that ended with each change; a stay with no event counts for `0`.
+    /// The event's rows are read from these: what holding the actions in the region brings
+    /// about, rather than how many of the steps on the way did (the bumper comes free only
+    /// after turning for a while). For a quantity's change, the same as `counts`.
+    pub visits: Vec<[u32; 3]>,
     /// The range of each context variable (index into [`Samples::observed`]) over the leaf's
     /// samples: where its table was seen, inside the bounds that reach to the next landmark.
     pub seen: Vec<(usize, f64, f64)>,
@@ -44,22 +109,27 @@ pub struct Landmark {
     pub var: usize,
     /// The border.
     pub value: f64,
-    /// Half the gap between the nearest samples on either side that behave differently.
+    /// Half the gap between the nearest samples on either side that behave like their side.
     pub error: f64,
 }
 
 /// Options of the tree.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TreeOptions {
-    /// Share of contradicting samples a row tolerates (see [`row_output`]); two sibling
+    /// Share of contradicting samples a row tolerates (see [`row_output`]); neighbouring
     /// leaves whose rows read the same are merged.
     pub noise: f64,
-    /// A split must fix at least this many samples.
+    /// Each side of a cut must hold at least this many samples.
     pub min_support: u32,
-    /// Deepest split.
+    /// Deepest split (a split into several intervals of one variable is one level).
     pub max_depth: usize,
-    /// Whether the target is an event (a discrete variable's change): rare signs there are
-    /// structure, not noise, so the noise share does not stop splitting.
+    /// Values of a continuous variable closer than this are one value: every interval a cut
+    /// leaves must span more than this among its samples, so a region is never a point (a block
+    /// of samples at one value, such as a bearing held at exactly zero while an object is
+    /// carried, is a place the system sat, not a range it moves through).
+    pub resolution: f64,
+    /// Whether the target is an event (a discrete variable's change): its rows are read with
+    /// [`event_output`].
     pub events: bool,
 }
 
@@ -72,94 +142,603 @@ pub struct Tree {
     pub landmarks: Vec<Landmark>,
 }
 
-fn loss_of(c: &[u32; 3]) -> u32 {
-    c[0] + c[1] + c[2] - c[0].max(c[1]).max(c[2])
+/// The samples sorted by each context variable, and a table of `n·log2 n`: computed once and
+/// shared by the trees of every target.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Sorted {
+    /// The context variables (indices into [`Samples::observed`]), in the order ties between
+    /// equally good splits are broken.
+    contexts: Vec<usize>,
+    /// `orders[a]`: sample indices sorted by the value of `contexts[a]` (ties by index).
+    orders: Vec<Vec<u32>>,
+    /// `nlog[n] = n·log2 n`, for `n` up to the number of samples.
+    nlog: Vec<f64>,
 }
 
-/// Grows the tree for the change of observed variable `target`, splitting on `contexts`
-/// (indices into [`Samples::observed`]) whose domains are `root`.
+impl Sorted {
+    /// Sorts the samples by each of `contexts` (indices into [`Samples::observed`]), leaving
+    /// out repeats (see [`Samples::repeat`]).
+    pub fn new(samples: &Samples, contexts: &[usize]) -> Sorted {
+        let distinct: Vec<u32> = (0..samples.len() as u32)
+            .filter(|&i| !samples.repeat[i as usize])
+            .collect();
+        let orders = contexts
+            .iter()
+            .map(|&c| {
+                let values = &samples.context[c];
+                let mut order = distinct.clone();
+                order.sort_unstable_by(|a, b| {
+                    values[*a as usize]
+                        .total_cmp(&values[*b as usize])
+                        .then(a.cmp(b))
+                });
+                order
+            })
+            .collect();
+        let nlog = (0..=samples.len())
+            .map(|n| {
+                let n = n as f64;
+                if n > 0.0 { n * n.log2() } else { 0.0 }
+            })
+            .collect();
+        Sorted {
+            contexts: contexts.to_vec(),
+            orders,
+            nlog,
+        }
+    }
+}
+
+/// Grows the tree for the change of observed variable `target`, splitting on the context
+/// variables of `sorted` whose domains are `root`; samples `i` with `skip[i]` are left out.
 pub fn grow(
     samples: &Samples,
+    sorted: &Sorted,
     target: usize,
-    contexts: &[usize],
     root: &[(usize, Bound)],
+    skip: Option<&[bool]>,
     options: TreeOptions,
 ) -> Tree {
     let labels = &samples.change[target];
-    let sorted: Vec<Vec<u32>> = contexts
+    let keys: Vec<u32> = samples
+        .tuple
         .iter()
-        .map(|&c| {
-            let mut order: Vec<u32> = (0..samples.len() as u32).collect();
-            let values = &samples.context[c];
-            order.sort_by(|a, b| {
-                values[*a as usize]
-                    .total_cmp(&values[*b as usize])
-                    .then(a.cmp(b))
-            });
-            order
+        .zip(labels)
+        .map(|(t, y)| t * 3 + u32::from(*y))
+        .collect();
+    let continuous = sorted
+        .contexts
+        .iter()
+        .map(|c| {
+            !root
+                .iter()
+                .any(|(v, b)| v == c && matches!(b, Bound::Signs(_)))
         })
         .collect();
     let mut grower = Grower {
-        root,
         samples,
-        labels,
-        contexts,
+        continuous,
+        contexts: &sorted.contexts,
+        root,
+        nlog: &sorted.nlog,
+        floor_bits: if options.events || options.noise <= 0.0 {
+            f64::INFINITY
+        } else {
+            -options.noise.min(1.0).log2()
+        },
+        agree_bits: -(1.0 - options.noise.clamp(0.0, 0.5)).log2(),
+        keys,
+        n_keys: samples.n_tuples() * 3,
+        name_bits: (sorted.contexts.len().max(1) as f64).log2(),
         options,
         leaves: Vec::new(),
         landmarks: Vec::new(),
-        goes_left: vec![false; samples.len()],
+        interval: vec![0; samples.len()],
+        members: Vec::new(),
     };
-    if sorted.is_empty() {
+    if sorted.orders.is_empty() {
         // Nothing to split on: one region over all samples.
-        let all: Vec<u32> = (0..samples.len() as u32).collect();
-        let counts = grower.counts(&all);
-        grower.leaves.push(Leaf {
-            bounds: Vec::new(),
-            counts,
-            seen: Vec::new(),
-        });
+        let all: Vec<u32> = (0..samples.len() as u32)
+            .filter(|&i| !samples.repeat[i as usize] && !skip.is_some_and(|s| s[i as usize]))
+            .collect();
+        let leaf = grower.leaf(Vec::new(), &all, Vec::new());
+        grower.leaves.push(leaf);
+        grower.members.push(all);
     } else {
-        grower.node(sorted, Vec::new(), 0);
+        let lists = match skip {
+            None => sorted.orders.clone(),
+            Some(skip) => sorted
+                .orders
+                .iter()
+                .map(|list| {
+                    list.iter()
+                        .copied()
+                        .filter(|&i| !skip[i as usize])
+                        .collect()
+                })
+                .collect(),
+        };
+        grower.node(lists, Vec::new(), 0);
+        grower.refine();
     }
     Tree {
         leaves: grower.leaves,
-        landmarks: grower.landmarks,
+        landmarks: grower.landmarks.into_iter().flatten().collect(),
     }
 }
 
 struct Grower<'s> {
-    root: &'s [(usize, Bound)],
     samples: &'s Samples,
-    labels: &'s [u8],
     contexts: &'s [usize],
+    /// Per context: whether it is continuous (its intervals must not be points).
+    continuous: Vec<bool>,
+    root: &'s [(usize, Bound)],
+    nlog: &'s [f64],
+    /// What a contradicting sample costs at most, in bits: `-log2 noise` for a quantity's
+    /// change (contradicting samples within the tolerated share of a row cost as if they had
+    /// that share), unbounded for an event.
+    floor_bits: f64,
+    /// What an agreeing sample costs in a row within the tolerance: `-log2 (1 - noise)`.
+    agree_bits: f64,
+    /// `keys[i] = tuple * 3 + sign` of sample `i`: the index of its cell in flat counts.
+    keys: Vec<u32>,
+    n_keys: usize,
+    /// Bits to name the variable a node splits on.
+    name_bits: f64,
     options: TreeOptions,
     leaves: Vec<Leaf>,
-    landmarks: Vec<Landmark>,
-    goes_left: Vec<bool>,
+    /// `None` once the intervals on either side were merged again.
+    landmarks: Vec<Option<Landmark>>,
+    /// Scratch: the interval of each sample of the node being split.
+    interval: Vec<u16>,
+    /// `members[l]`: the samples of leaf `l`.
+    members: Vec<Vec<u32>>,
 }
 
-struct Best {
+/// A cut of a sorted slice: between `list[k]` and `list[k + 1]`.
+struct Cut {
+    k: usize,
+    left: Vec<u32>,
+    right: Vec<u32>,
+    left_bits: f64,
+    right_bits: f64,
+    /// The bits that describe the cut.
+    cost: f64,
+}
+
+/// The split a node makes: on one variable, at one or two positions in its sorted list.
+struct Discretization {
     axis: usize,
-    value: f64,
-    error: f64,
+    cuts: Vec<usize>,
 }
 
 impl Grower<'_> {
-    fn counts(&self, members: &[u32]) -> Vec<[u32; 3]> {
-        let mut counts = vec![[0u32; 3]; self.samples.n_tuples()];
+    /// Flat counts (`tuple * 3 + sign`) of some samples.
+    fn counts(&self, members: &[u32]) -> Vec<u32> {
+        let mut counts = vec![0u32; self.n_keys];
         for &i in members {
-            counts[self.samples.tuple[i as usize] as usize][self.labels[i as usize] as usize] += 1;
+            counts[self.keys[i as usize] as usize] += 1;
         }
         counts
     }
 
-    /// Grows the subtree of a node, given its samples sorted by each context variable (at least
-    /// one); returns the loss of its leaves (samples misclassified).
-    fn node(&mut self, sorted: Vec<Vec<u32>>, bounds: Vec<(usize, Bound)>, depth: usize) -> u32 {
+    /// Flat counts as rows of a leaf.
+    fn rows(&self, counts: &[u32]) -> Vec<[u32; 3]> {
+        counts.chunks(3).map(|c| [c[0], c[1], c[2]]).collect()
+    }
+
+    /// `L(S)`: the code length of the labels, given the tuples, in bits.
+    fn bits(&self, counts: &[u32]) -> f64 {
+        counts.chunks(3).map(|c| self.row_bits(c)).sum()
+    }
+
+    /// The least code length samples with these counts could have, however they were cut:
+    /// every sample agreeing with its row.
+    fn least_bits(&self, counts: &[u32]) -> f64 {
+        if self.floor_bits.is_finite() {
+            f64::from(counts.iter().sum::<u32>()) * self.agree_bits
+        } else {
+            0.0
+        }
+    }
+
+    /// The code length of one row's signs. For an event, `n·H` of the row's frequencies. For a
+    /// quantity's change, first whether each sample shows the row's majority sign, coded with
+    /// the share of those that do not but at least the tolerated share `noise`, then which other
+    /// sign each of those shows; that is `n·H` again once the contradicting samples exceed the
+    /// tolerance.
+    ///
+    /// A row whose contradicting samples stay within the tolerance then costs the same per sample
+    /// however it is cut (scattered noise lowers no interval's code), and only a cut that gives
+    /// some sign a share beyond the tolerance can pay: a block of samples that behave otherwise
+    /// does, however small a share of its parent it is, once it is large enough to pay for its
+    /// landmarks. Events are rare by nature, so their frequencies are taken as they are.
+    fn row_bits(&self, c: &[u32]) -> f64 {
+        let nlog = self.nlog;
+        let (c0, c1, c2) = (c[0] as usize, c[1] as usize, c[2] as usize);
+        let n = c0 + c1 + c2;
+        if !self.floor_bits.is_finite() {
+            return nlog[n] - nlog[c0] - nlog[c1] - nlog[c2];
+        }
+        let (major, a, b) = if c0 >= c1 && c0 >= c2 {
+            (c0, c1, c2)
+        } else if c1 >= c2 {
+            (c1, c0, c2)
+        } else {
+            (c2, c0, c1)
+        };
+        let others = a + b;
+        let which = nlog[others] - nlog[a] - nlog[b];
+        if (others as f64) < self.options.noise * n as f64 {
+            others as f64 * self.floor_bits + major as f64 * self.agree_bits + which
+        } else {
+            nlog[n] - nlog[others] - nlog[major] + which
+        }
+    }
+
+    /// The bits that say which signs each side of a cut holds (the `Δ` of Fayyad & Irani, per
+    /// tuple).
+    fn delta(&self, all: &[u32], left: &[u32], right: &[u32]) -> f64 {
+        let kh = |c: &[u32]| -> f64 {
+            let n = c.iter().sum::<u32>() as usize;
+            if n == 0 {
+                return 0.0;
+            }
+            let k = c.iter().filter(|&&x| x > 0).count() as f64;
+            let bits = self.nlog[n] - c.iter().map(|&x| self.nlog[x as usize]).sum::<f64>();
+            k * bits / n as f64
+        };
+        all.chunks(3)
+            .zip(left.chunks(3))
+            .zip(right.chunks(3))
+            .filter(|((a, _), _)| a.iter().any(|&x| x > 0))
+            .map(|((a, l), r)| {
+                let k = a.iter().filter(|&&x| x > 0).count() as i32;
+                (3f64.powi(k) - 2.0).log2() - kh(a) + kh(l) + kh(r)
+            })
+            .sum()
+    }
+
+    /// Grows the subtree of a node, given its samples sorted by each context variable.
+    fn node(&mut self, sorted: Vec<Vec<u32>>, bounds: Vec<(usize, Bound)>, depth: usize) {
         let counts = self.counts(&sorted[0]);
-        let loss: u32 = counts.iter().map(loss_of).sum();
-        // Each list is sorted by its variable: its ends are the range seen.
-        let seen: Vec<(usize, f64, f64)> = sorted
+        let bits = self.bits(&counts);
+        let seen = self.seen(&sorted);
+        let best = if bits <= self.least_bits(&counts) + 1e-9 || depth >= self.options.max_depth {
+            None
+        } else {
+            self.best_split(&sorted, &counts, bits)
+        };
+        let Some(split) = best else {
+            let members = sorted.into_iter().next().unwrap_or_default();
+            let leaf = self.leaf(bounds, &members, seen);
+            self.leaves.push(leaf);
+            self.members.push(members);
+            return;
+        };
+        let var = self.contexts[split.axis];
+        let marks = self.place_landmarks(&sorted[split.axis], var, &split.cuts);
+        let values = &self.samples.context[var];
+        for &i in &sorted[0] {
+            let x = values[i as usize];
+            self.interval[i as usize] = marks.partition_point(|l| l.value <= x) as u16;
+        }
+        let n_children = marks.len() + 1;
+        let mut children: Vec<Vec<Vec<u32>>> = (0..n_children)
+            .map(|_| Vec::with_capacity(sorted.len()))
+            .collect();
+        for list in sorted {
+            let mut parts: Vec<Vec<u32>> = vec![Vec::new(); n_children];
+            for i in list {
+                parts[self.interval[i as usize] as usize].push(i);
+            }
+            for (child, part) in children.iter_mut().zip(parts) {
+                child.push(part);
+            }
+        }
+        let child_bounds = interval_bounds(&bounds, self.root, var, &marks);
+        let first_mark = self.landmarks.len();
+        self.landmarks.extend(marks.iter().copied().map(Some));
+        let first_leaf = self.leaves.len();
+        let mut n_leaves = Vec::with_capacity(n_children);
+        for (child, child_bound) in children.into_iter().zip(child_bounds) {
+            let before = self.leaves.len();
+            self.node(child, child_bound, depth + 1);
+            n_leaves.push(self.leaves.len() - before);
+        }
+        self.merge(first_leaf, &n_leaves, first_mark, var, bounds);
+    }
+
+    /// Merges neighbouring intervals of a split that ended as single leaves and read the same;
+    /// when all of them merge, the node is one leaf with its own bounds again.
+    fn merge(
+        &mut self,
+        first_leaf: usize,
+        n_leaves: &[usize],
+        first_mark: usize,
+        var: usize,
+        bounds: Vec<(usize, Bound)>,
+    ) {
+        let tail = self.leaves.split_off(first_leaf);
+        let tail_members = self.members.split_off(first_leaf);
+        let mut tail = tail.into_iter().zip(tail_members);
+        // The last leaf pushed, when it came from a single-leaf interval and may take the next.
+        let mut open = false;
+        for (child, &n) in n_leaves.iter().enumerate() {
+            if n != 1 {
+                for (leaf, members) in tail.by_ref().take(n) {
+                    self.leaves.push(leaf);
+                    self.members.push(members);
+                }
+                open = false;
+                continue;
+            }
+            let Some((leaf, members)) = tail.next() else {
+                break;
+            };
+            match self.leaves.len().checked_sub(1) {
+                Some(last) if open && self.reads_same(&self.leaves[last], &leaf) => {
+                    self.members[last].extend(members);
+                    let mut merged = merge_leaves(&self.leaves[last], &leaf, var);
+                    merged.visits = self.visits(&self.members[last]);
+                    self.leaves[last] = merged;
+                    self.landmarks[first_mark + child - 1] = None;
+                }
+                _ => {
+                    self.leaves.push(leaf);
+                    self.members.push(members);
+                }
+            }
+            open = true;
+        }
+        if self.leaves.len() == first_leaf + 1 && n_leaves.iter().all(|&n| n == 1) {
+            self.leaves[first_leaf].bounds = bounds;
+        }
+    }
+
+    /// Places every landmark again, in context: where a landmark borders leaves that were split
+    /// further on other variables, only the neighbours across it that read differently tell
+    /// where the behaviour changes, and only through their samples inside both of them on every
+    /// other variable (a press that needs `y` high tells the `x` border only among samples with
+    /// `y` high). The border lies in each such pair's gap; it goes midway in their common part
+    /// (or in the hull of the gaps when they do not meet). Leaves are then counted again.
+    fn refine(&mut self) {
+        let mut moved = false;
+        for li in 0..self.landmarks.len() {
+            let Some(mark) = self.landmarks[li] else {
+                continue;
+            };
+            let var = mark.var;
+            let Some(root) = self.root_range(var) else {
+                continue;
+            };
+            let touching = |upper: bool| -> Vec<usize> {
+                (0..self.leaves.len())
+                    .filter(|&l| {
+                        self.leaves[l].bounds.iter().any(|(v, b)| {
+                            *v == var
+                                && matches!(b, Bound::Range(lo, hi)
+                                    if (if upper { *hi } else { *lo }) == mark.value)
+                        })
+                    })
+                    .collect()
+            };
+            let (below, above) = (touching(true), touching(false));
+            let values = &self.samples.context[var];
+            let (mut meet, mut hull) = (
+                (f64::NEG_INFINITY, f64::INFINITY),
+                (f64::INFINITY, f64::NEG_INFINITY),
+            );
+            for &a in &below {
+                for &b in &above {
+                    let (la, lb) = (&self.leaves[a], &self.leaves[b]);
+                    if self.reads_same(la, lb) {
+                        continue;
+                    }
+                    let a_in: Vec<u32> = self.members[a]
+                        .iter()
+                        .copied()
+                        .filter(|&i| self.inside(&lb.bounds, i, var))
+                        .collect();
+                    let b_in: Vec<u32> = self.members[b]
+                        .iter()
+                        .copied()
+                        .filter(|&i| self.inside(&la.bounds, i, var))
+                        .collect();
+                    if a_in.is_empty() || b_in.is_empty() {
+                        continue;
+                    }
+                    let mut pair: Vec<u32> = a_in.into_iter().chain(b_in).collect();
+                    pair.sort_unstable_by(|x, y| {
+                        values[*x as usize]
+                            .total_cmp(&values[*y as usize])
+                            .then(x.cmp(y))
+                    });
+                    let (lo, hi) = self.likely_border(&pair, values);
+                    if lo >= hi {
+                        continue;
+                    }
+                    meet = (meet.0.max(lo), meet.1.min(hi));
+                    hull = (hull.0.min(lo), hull.1.max(hi));
+                }
+            }
+            if !hull.0.is_finite() {
+                continue;
+            }
+            let (mut lo, mut hi) = if meet.0 < meet.1 { meet } else { hull };
+            // The landmark stays between its leaves' other borders on the variable.
+            for &l in &below {
+                if let Some((_, Bound::Range(min, _))) =
+                    self.leaves[l].bounds.iter().find(|(v, _)| *v == var)
+                {
+                    lo = lo.max(*min);
+                }
+            }
+            for &l in &above {
+                if let Some((_, Bound::Range(_, max))) =
+                    self.leaves[l].bounds.iter().find(|(v, _)| *v == var)
+                {
+                    hi = hi.min(*max);
+                }
+            }
+            let value = lo + (hi - lo) / 2.0;
+            if !(lo < hi && root.0 < value && value < root.1) || value == mark.value {
+                continue;
+            }
+            for &l in below.iter().chain(&above) {
+                for (v, b) in &mut self.leaves[l].bounds {
+                    if let (true, Bound::Range(min, max)) = (*v == var, b) {
+                        if *max == mark.value {
+                            *max = value;
+                        }
+                        if *min == mark.value {
+                            *min = value;
+                        }
+                    }
+                }
+            }
+            self.landmarks[li] = Some(Landmark {
+                var,
+                value,
+                error: (hi - lo) / 2.0,
+            });
+            moved = true;
+        }
+        if moved {
+            self.recount();
+        }
+    }
+
+    /// The domain of a continuous context variable.
+    fn root_range(&self, var: usize) -> Option<(f64, f64)> {
+        match self.root.iter().find(|(v, _)| *v == var).map(|(_, b)| *b) {
+            Some(Bound::Range(lo, hi)) => Some((lo, hi)),
+            Some(Bound::Signs(_)) => None,
+            None => Some((f64::NEG_INFINITY, f64::INFINITY)),
+        }
+    }
+
+    /// Whether sample `i` is inside `bounds` on every variable but `skip`, as the tree assigns
+    /// samples: below a landmark goes left, and a domain's ends hold what lies beyond them.
+    fn inside(&self, bounds: &[(usize, Bound)], i: u32, skip: usize) -> bool {
+        bounds.iter().all(|(v, b)| {
+            if *v == skip {
+                return true;
+            }
+            let x = self.samples.context[*v][i as usize];
+            match b {
+                Bound::Signs(signs) => signs.contains(Sign::of(x)),
+                Bound::Range(lo, hi) => {
+                    let (min, max) = self
+                        .root_range(*v)
+                        .unwrap_or((f64::NEG_INFINITY, f64::INFINITY));
+                    (*lo <= min || x >= *lo) && (*hi >= max || x < *hi)
+                }
+            }
+        })
+    }
+
+    /// Assigns every sample to its leaf again, after landmarks moved.
+    fn recount(&mut self) {
+        let all: Vec<u32> = self.members.iter().flatten().copied().collect();
+        let mut members = vec![Vec::new(); self.leaves.len()];
+        for i in all {
+            if let Some(l) =
+                (0..self.leaves.len()).find(|&l| self.inside(&self.leaves[l].bounds, i, usize::MAX))
+            {
+                members[l].push(i);
+            }
+        }
+        for (l, list) in members.iter().enumerate() {
+            let counts = self.counts(list);
+            self.leaves[l].counts = self.rows(&counts);
+            self.leaves[l].visits = self.visits(list);
+            for (v, lo, hi) in &mut self.leaves[l].seen {
+                let values = &self.samples.context[*v];
+                let (a, b) = list
+                    .iter()
+                    .map(|&i| values[i as usize])
+                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), x| {
+                        (a.min(x), b.max(x))
+                    });
+                if a <= b {
+                    (*lo, *hi) = (a, b);
+                }
+            }
+        }
+        self.members = members;
+    }
+
+    /// A leaf over some samples.
+    fn leaf(
+        &self,
+        bounds: Vec<(usize, Bound)>,
+        members: &[u32],
+        seen: Vec<(usize, f64, f64)>,
+    ) -> Leaf {
+        let counts = self.rows(&self.counts(members));
+        Leaf {
+            bounds,
+            visits: self.visits(members),
+            counts,
+            seen,
+        }
+    }
+
+    /// The stays of some samples, by action tuple and the change they ended with (see
+    /// [`Leaf::visits`]): samples one after another in an episode (repeats between them left
+    /// out) with the same actions are one stay.
+    fn visits(&self, members: &[u32]) -> Vec<[u32; 3]> {
+        if !self.options.events {
+            return self.rows(&self.counts(members));
+        }
+        let mut order = members.to_vec();
+        order.sort_unstable();
+        let mut visits = vec![[0u32; 3]; self.n_keys / 3];
+        let samples = self.samples;
+        let mut k = 0;
+        while k < order.len() {
+            let t = samples.tuple[order[k] as usize];
+            let mut outcome = [false; 3];
+            let mut j = k;
+            loop {
+                outcome[self.keys[order[j] as usize] as usize % 3] = true;
+                let Some(&next) = order.get(j + 1) else { break };
+                let (i, next) = (order[j] as usize, next as usize);
+                let joined = samples.episode[next] == samples.episode[i]
+                    && samples.tuple[next] == t
+                    && (i + 1..next).all(|r| samples.repeat[r]);
+                if !joined {
+                    break;
+                }
+                j += 1;
+            }
+            let row = &mut visits[t as usize];
+            if outcome[0] || outcome[2] {
+                row[0] += u32::from(outcome[0]);
+                row[2] += u32::from(outcome[2]);
+            } else {
+                row[1] += 1;
+            }
+            k = j + 1;
+        }
+        visits
+    }
+
+    /// Whether two leaves' rows read the same, a row never seen in one reading like anything.
+    fn reads_same(&self, a: &Leaf, b: &Leaf) -> bool {
+        a.visits.iter().zip(&b.visits).all(|(x, y)| {
+            let read = |c| read_row(c, self.options.noise, self.options.events);
+            match (read(x), read(y)) {
+                (Some(p), Some(q)) => p == q,
+                _ => true,
+            }
+        })
+    }
+
+    /// The range of every context variable over a node's samples (the ends of its sorted lists).
+    fn seen(&self, sorted: &[Vec<u32>]) -> Vec<(usize, f64, f64)> {
+        sorted
             .iter()
             .enumerate()
             .filter_map(|(axis, list)| {
@@ -167,375 +746,348 @@ impl Grower<'_> {
                 let value = |i: &u32| self.samples.context[var][*i as usize];
                 Some((var, value(list.first()?), value(list.last()?)))
             })
-            .collect();
-        let best = if loss == 0 || depth >= self.options.max_depth {
-            None
-        } else {
-            self.best_split(&counts, loss, &sorted)
-        };
-        let Some(best) = best else {
-            self.leaves.push(Leaf {
-                bounds,
-                counts,
-                seen,
-            });
-            return loss;
-        };
-        let var = self.contexts[best.axis];
-        let values = &self.samples.context[var];
-        for &i in &sorted[0] {
-            self.goes_left[i as usize] = values[i as usize] < best.value;
-        }
-        let mut left_sorted = Vec::with_capacity(sorted.len());
-        let mut right_sorted = Vec::with_capacity(sorted.len());
-        for list in sorted {
-            let (l, r): (Vec<u32>, Vec<u32>) =
-                list.into_iter().partition(|&i| self.goes_left[i as usize]);
-            left_sorted.push(l);
-            right_sorted.push(r);
-        }
-        let (n_leaves, n_landmarks) = (self.leaves.len(), self.landmarks.len());
-        self.landmarks.push(Landmark {
-            var,
-            value: best.value,
-            error: best.error,
-        });
-        let (left_bounds, right_bounds) = split_bounds(&bounds, self.root, var, best.value);
-        let subtree_loss = self.node(left_sorted, left_bounds, depth + 1)
-            + self.node(right_sorted, right_bounds, depth + 1);
-        // Pruning: a subtree that fixes fewer than `min_support` samples is noise, not context;
-        // two leaves that say the same thing are one region (fewest regions).
-        let same_leaves = self.leaves.len() == n_leaves + 2 && {
-            let (a, b) = (&self.leaves[n_leaves], &self.leaves[n_leaves + 1]);
-            a.counts.iter().zip(&b.counts).all(|(x, y)| {
-                row_output(x, self.options.noise) == row_output(y, self.options.noise)
-            })
-        };
-        if same_leaves || loss.saturating_sub(subtree_loss) < self.options.min_support {
-            self.leaves.truncate(n_leaves);
-            self.landmarks.truncate(n_landmarks);
-            self.leaves.push(Leaf {
-                bounds,
-                counts,
-                seen,
-            });
-            return loss;
-        }
-        subtree_loss
-    }
-
-    /// The split to make: a peel toward a minority behaviour when it lives in a box (one
-    /// condition of that box at a time); otherwise the boundary that lowers the loss most
-    /// (pruning undoes it if the subtree does not pay off).
-    fn best_split(&self, counts: &[[u32; 3]], loss: u32, sorted: &[Vec<u32>]) -> Option<Best> {
-        // When every row holds within the tolerated share of contradicting samples, a rule holds:
-        // for a quantity's change, what stays is noise or a border effect. An event (a discrete
-        // variable's change) is rare by nature, so there `min_support` samples suffice.
-        if !self.options.events
-            && counts
-                .iter()
-                .all(|c| row_output(c, self.options.noise).is_none_or(|o| o.single().is_some()))
-        {
-            return None;
-        }
-        self.peel(counts, sorted)
-            .or_else(|| self.loss_split(counts, loss, sorted))
-    }
-
-    /// The boundary with the lowest loss over every context variable, widened to the plateau
-    /// of equally good boundaries around it.
-    fn loss_split(&self, counts: &[[u32; 3]], loss: u32, sorted: &[Vec<u32>]) -> Option<Best> {
-        // The best boundary so far, with the samples it fixes.
-        let mut best: Option<(u32, Best)> = None;
-        for (axis, list) in sorted.iter().enumerate() {
-            let values = &self.samples.context[self.contexts[axis]];
-            let mut left = vec![[0u32; 3]; counts.len()];
-            let mut right = counts.to_vec();
-            let mut total = loss;
-            // Boundaries of the lowest loss: the first and last of the first plateau.
-            let mut axis_best: Option<(u32, usize, usize)> = None;
-            let mut in_plateau = false;
-            for k in 0..list.len().saturating_sub(1) {
-                let i = list[k] as usize;
-                let (t, y) = (self.samples.tuple[i] as usize, self.labels[i] as usize);
-                total -= loss_of(&left[t]) + loss_of(&right[t]);
-                left[t][y] += 1;
-                right[t][y] -= 1;
-                total += loss_of(&left[t]) + loss_of(&right[t]);
-                if values[i] >= values[list[k + 1] as usize] {
-                    continue;
-                }
-                match axis_best {
-                    Some((b, start, _)) if total == b && in_plateau => {
-                        axis_best = Some((b, start, k))
-                    }
-                    Some((b, _, _)) if total >= b => in_plateau = false,
-                    _ => {
-                        axis_best = Some((total, k, k));
-                        in_plateau = true;
-                    }
-                }
-            }
-            let Some((axis_loss, start, end)) = axis_best else {
-                continue;
-            };
-            if axis_loss >= loss
-                || best
-                    .as_ref()
-                    .is_some_and(|(gain, _)| loss - axis_loss <= *gain)
-            {
-                continue;
-            }
-            let lo = values[list[start] as usize];
-            let hi = values[list[end + 1] as usize];
-            best = Some((
-                loss - axis_loss,
-                Best {
-                    axis,
-                    value: lo + (hi - lo) / 2.0,
-                    error: (hi - lo) / 2.0,
-                },
-            ));
-        }
-        best.map(|(_, b)| b)
-    }
-
-    /// The smallest box around `members` on each of the first `n_axes` context variables.
-    fn bounding_box(&self, members: &[usize], n_axes: usize) -> Vec<(f64, f64)> {
-        (0..n_axes)
-            .map(|a| {
-                let values = &self.samples.context[self.contexts[a]];
-                members
-                    .iter()
-                    .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &i| {
-                        (lo.min(values[i]), hi.max(values[i]))
-                    })
-            })
             .collect()
     }
 
-    /// The events of a pure core: where an event's zone is not a box (a button pressed from an
-    /// angle only when nearer), the box around all its samples also holds samples where it did
-    /// not happen. The core drops the events at the box's faces, the face that lets out the most
-    /// of the other samples per event first, until no other sample is inside; it is empty when
-    /// no face lets any out.
-    fn pure_core(&self, mut events: Vec<usize>, others: &[usize], n_axes: usize) -> Vec<usize> {
-        let value = |axis: usize, i: usize| self.samples.context[self.contexts[axis]][i];
-        let inside = |bx: &[(f64, f64)], i: usize| {
-            (0..n_axes).all(|a| (bx[a].0..=bx[a].1).contains(&value(a, i)))
+    /// The variable whose best interval codes the node's labels shortest, if any cut pays.
+    fn best_split(&self, sorted: &[Vec<u32>], counts: &[u32], bits: f64) -> Option<Discretization> {
+        let net = |c: &Cut, bits: f64| bits - c.left_bits - c.right_bits - c.cost;
+        let tops: Vec<Option<Cut>> = sorted
+            .iter()
+            .enumerate()
+            .map(|(axis, list)| {
+                let values = &self.samples.context[self.contexts[axis]];
+                self.best_cut(axis, list, values, counts, bits, self.name_bits)
+            })
+            .collect();
+        // (bits saved, cuts, axis): the most saved wins, then fewer cuts, then the first axis.
+        let mut best: Option<(f64, Vec<usize>, usize)> = None;
+        let better = |best: &Option<(f64, Vec<usize>, usize)>, saved: f64, n_cuts: usize| {
+            best.as_ref()
+                .is_none_or(|(b, cuts, _)| saved.total_cmp(b).then(cuts.len().cmp(&n_cuts)).is_gt())
         };
-        loop {
-            let bx = self.bounding_box(&events, n_axes);
-            let intruders: Vec<usize> =
-                others.iter().copied().filter(|&i| inside(&bx, i)).collect();
-            if intruders.is_empty() || events.is_empty() {
-                return events;
-            }
-            // (intruders let out, events dropped, axis, low face?)
-            let mut best: Option<(usize, usize, usize, bool)> = None;
-            for (a, &(lo, hi)) in bx.iter().enumerate() {
-                for low in [true, false] {
-                    let face = if low { lo } else { hi };
-                    let dropped = events.iter().filter(|&&i| value(a, i) == face).count();
-                    // The face the remaining events put there.
-                    let rest = events.iter().map(|&i| value(a, i)).filter(|v| *v != face);
-                    let new_face = if low {
-                        rest.fold(f64::INFINITY, f64::min)
-                    } else {
-                        rest.fold(f64::NEG_INFINITY, f64::max)
-                    };
-                    let out = intruders
-                        .iter()
-                        .filter(|&&i| {
-                            if low {
-                                value(a, i) < new_face
-                            } else {
-                                value(a, i) > new_face
-                            }
-                        })
-                        .count();
-                    let better = best.is_none_or(|(bo, bd, _, _)| out * bd > bo * dropped);
-                    if out > 0 && dropped < events.len() && better {
-                        best = Some((out, dropped, a, low));
-                    }
+        for (axis, top) in tops.iter().enumerate() {
+            if let Some(top) = top {
+                let single = net(top, bits);
+                if single > 0.0 && better(&best, single, 1) {
+                    best = Some((single, vec![top.k], axis));
                 }
             }
-            let Some((_, _, a, low)) = best else {
-                return Vec::new();
-            };
-            let face = if low { bx[a].0 } else { bx[a].1 };
-            events.retain(|&i| value(a, i) != face);
         }
-    }
-
-    /// A peel: a boundary that keeps every sample of a rare behaviour (a minority sign of one
-    /// action tuple, seen at least `min_support` times) on one side and moves at least
-    /// `min_support` samples of that tuple to the other (one sample, around an event). Repeated peels close a box around where
-    /// the rare behaviour happens, even when no single split lowers the loss yet (the behaviour
-    /// needs several conditions at once, such as an object that is both near and ahead).
-    ///
-    /// Only a behaviour that makes up at least half of its tuple's samples inside its box is
-    /// peeled toward.
-    ///
-    /// The landmark goes midway between the rare behaviour's extreme and the nearest sample of
-    /// the same tuple that behaves otherwise *inside the rare samples' box on every other
-    /// variable*: the nearest sample that behaves differently in the same context.
-    fn peel(&self, counts: &[[u32; 3]], sorted: &[Vec<u32>]) -> Option<Best> {
-        let mut best: Option<(u32, Best)> = None;
-        // Around an event every sample that behaves otherwise is evidence of the box's border;
-        // for a quantity's change, a cut must move `min_support` of them.
-        let min_cut = if self.options.events {
-            1
-        } else {
-            self.options.min_support
-        };
-        let n_axes = sorted.len();
-        for (t, c) in counts.iter().enumerate() {
-            let majority = (0..3)
-                .max_by_key(|&y| (c[y], std::cmp::Reverse(y)))
-                .unwrap_or(1);
-            // Around an event the box also closes in on the event when it is the majority of
-            // the node already: the samples that did not fire there lie on its border.
-            let wanted = |y: usize| {
-                y != majority || (self.options.events && y != 1 && c[y] < c.iter().sum::<u32>())
-            };
-            for y in (0..3).filter(|&y| wanted(y) && c[y] >= self.options.min_support) {
-                let is_rare =
-                    |i: usize| self.samples.tuple[i] as usize == t && self.labels[i] as usize == y;
-                let value = |axis: usize, i: usize| self.samples.context[self.contexts[axis]][i];
-                // The rare samples' box.
-                let mut rare: Vec<usize> = sorted[0]
-                    .iter()
-                    .map(|&i| i as usize)
-                    .filter(|&i| is_rare(i))
-                    .collect();
-                if self.options.events {
-                    let others: Vec<usize> = sorted[0]
-                        .iter()
-                        .map(|&i| i as usize)
-                        .filter(|&i| self.samples.tuple[i] as usize == t && !is_rare(i))
-                        .collect();
-                    rare = self.pure_core(rare, &others, n_axes);
-                    if rare.len() < self.options.min_support as usize {
-                        continue;
-                    }
-                }
-                let bx = self.bounding_box(&rare, n_axes);
-                let inside_except = |i: usize, skip: usize| {
-                    (0..n_axes).all(|a| a == skip || (bx[a].0..=bx[a].1).contains(&value(a, i)))
-                };
-                // Only a behaviour that would be the majority inside its box is worth closing in
-                // on; scattered contradicting samples (noise) span a box they are a sliver of.
-                let n_inside = sorted[0]
-                    .iter()
-                    .filter(|&&i| {
-                        self.samples.tuple[i as usize] as usize == t
-                            && inside_except(i as usize, usize::MAX)
-                    })
-                    .count();
-                if rare.len() * 2 < n_inside {
+        // A region is an interval: on one variable it needs at most two landmarks, so each
+        // variable is judged by its best cut and one more cut on either side of it (a band, such
+        // as the front between two bearings). The pair is judged as one: a band can pay for its
+        // two cuts when neither pays alone (a grip that happens only while the object is ahead,
+        // not left or right). What the interval leaves unexplained the parts explain by choosing
+        // again among every variable; a variable is not judged by how many cuts it could make,
+        // which would favour a proxy that names every place the system happened to sit. A second
+        // cut saves at most the bits of its side, so it is looked for only where that could win.
+        for (axis, top) in tops.iter().enumerate() {
+            let Some(top) = top else { continue };
+            let (list, values) = (&sorted[axis], &self.samples.context[self.contexts[axis]]);
+            let single = net(top, bits);
+            let k = top.k;
+            let sides = [
+                (&list[..=k], &top.left, top.left_bits, 0),
+                (&list[k + 1..], &top.right, top.right_bits, k + 1),
+            ];
+            for (side, side_counts, side_bits, offset) in sides {
+                let best_saved = best.as_ref().map_or(0.0, |b| b.0);
+                if single + side_bits - self.least_bits(side_counts) <= best_saved {
                     continue;
                 }
-                for (axis, list) in sorted.iter().enumerate() {
-                    let (lo, hi) = bx[axis];
-                    // Samples cut away count over the whole node; the landmark prefers the
-                    // nearest one in the same context (inside the box on the other variables).
-                    let (mut n_below, mut n_above) = (0u32, 0u32);
-                    let (mut below, mut above) = ([f64::NEG_INFINITY; 2], [f64::INFINITY; 2]);
-                    for i in list.iter().map(|&i| i as usize) {
-                        if self.samples.tuple[i] as usize != t || self.labels[i] as usize == y {
-                            continue;
-                        }
-                        let v = value(axis, i);
-                        let same_context = inside_except(i, axis);
-                        if v < lo {
-                            n_below += 1;
-                            below[0] = below[0].max(v);
-                            if same_context {
-                                below[1] = below[1].max(v);
-                            }
-                        } else if v > hi {
-                            n_above += 1;
-                            above[0] = above[0].min(v);
-                            if same_context {
-                                above[1] = above[1].min(v);
-                            }
-                        }
-                    }
-                    let near_below = if below[1].is_finite() {
-                        below[1]
-                    } else {
-                        below[0]
-                    };
-                    let near_above = if above[1].is_finite() {
-                        above[1]
-                    } else {
-                        above[0]
-                    };
-                    for (n, value, error) in [
-                        (
-                            n_below,
-                            near_below + (lo - near_below) / 2.0,
-                            (lo - near_below) / 2.0,
-                        ),
-                        (
-                            n_above,
-                            hi + (near_above - hi) / 2.0,
-                            (near_above - hi) / 2.0,
-                        ),
-                    ] {
-                        if n >= min_cut
-                            && value.is_finite()
-                            && best.as_ref().is_none_or(|(m, _)| n > *m)
-                        {
-                            best = Some((n, Best { axis, value, error }));
-                        }
-                    }
+                let Some(c) = self.best_cut(axis, side, values, side_counts, side_bits, 0.0) else {
+                    continue;
+                };
+                let saved = single + net(&c, side_bits);
+                let mut cuts = vec![k, offset + c.k];
+                cuts.sort_unstable();
+                if saved > 0.0 && better(&best, saved, 2) {
+                    best = Some((saved, cuts, axis));
                 }
             }
         }
-        best.map(|(_, b)| b)
+        best.map(|(_, cuts, axis)| Discretization { axis, cuts })
+    }
+
+    /// Moves the samples of `list` (sorted by `values`, with flat `counts` and code length
+    /// `bits`) one by one from the right part to the left, and at each boundary between
+    /// distinct values (between `list[k]` and `list[k + 1]`) calls `at(k, L(left) + L(right))`.
+    /// Returns the number of boundaries.
+    fn scan(
+        &self,
+        list: &[u32],
+        values: &[f64],
+        counts: &[u32],
+        bits: f64,
+        mut at: impl FnMut(usize, f64),
+    ) -> usize {
+        let mut left = vec![0u32; self.n_keys];
+        let mut right = counts.to_vec();
+        let mut left_rows = vec![0.0f64; self.n_keys / 3];
+        let mut right_rows: Vec<f64> = right.chunks(3).map(|c| self.row_bits(c)).collect();
+        let (mut left_bits, mut right_bits) = (0.0f64, bits);
+        let mut n_boundaries = 0;
+        for k in 0..list.len().saturating_sub(1) {
+            let i = list[k] as usize;
+            let key = self.keys[i] as usize;
+            let (t, row) = (key / 3, key - key % 3);
+            left[key] += 1;
+            right[key] -= 1;
+            let (l, r) = (
+                self.row_bits(&left[row..row + 3]),
+                self.row_bits(&right[row..row + 3]),
+            );
+            left_bits += l - left_rows[t];
+            right_bits += r - right_rows[t];
+            (left_rows[t], right_rows[t]) = (l, r);
+            if values[i] == values[list[k + 1] as usize] {
+                continue;
+            }
+            n_boundaries += 1;
+            at(k, left_bits + right_bits);
+        }
+        n_boundaries
+    }
+
+    /// The binary cut of `list` that leaves the shortest code, with what it costs (whether it
+    /// pays is for the caller to judge).
+    fn best_cut(
+        &self,
+        axis: usize,
+        list: &[u32],
+        values: &[f64],
+        counts: &[u32],
+        bits: f64,
+        extra: f64,
+    ) -> Option<Cut> {
+        let n = list.len();
+        let min = self.options.min_support.max(1) as usize;
+        if n < 2 * min || bits <= self.least_bits(counts) + 1e-9 {
+            return None;
+        }
+        let mut best: Option<(f64, usize)> = None;
+        let (first, last) = (values[list[0] as usize], values[list[n - 1] as usize]);
+        let resolution = if self.continuous[axis] {
+            self.options.resolution
+        } else {
+            -1.0
+        };
+        let n_boundaries = self.scan(list, values, counts, bits, |k, total| {
+            if k + 1 < min
+                || n - k - 1 < min
+                || values[list[k] as usize] - first <= resolution
+                || last - values[list[k + 1] as usize] <= resolution
+            {
+                return;
+            }
+            if best.is_none_or(|(b, _)| total < b) {
+                best = Some((total, k));
+            }
+        });
+        let (_, k) = best?;
+        let left = self.counts(&list[..=k]);
+        let right: Vec<u32> = counts.iter().zip(&left).map(|(a, l)| a - l).collect();
+        let (left_bits, right_bits) = (self.bits(&left), self.bits(&right));
+        let cost = (n_boundaries as f64).log2() + self.delta(counts, &left, &right) + extra;
+        Some(Cut {
+            k,
+            left,
+            right,
+            left_bits,
+            right_bits,
+            cost,
+        })
+    }
+
+    /// Where the border in `list` (sorted by `values`, one change of behaviour inside) is likely:
+    /// from the lowest to the highest place a cut could go whose code length is within
+    /// [`LIKELY_BITS`] of the shortest (a likelihood interval). Without noise that is the gap
+    /// between the nearest samples on either side that behave like their side (moving a cut
+    /// over a sample whose behaviour is the same on both sides costs nothing, over one that
+    /// behaves like its side costs a contradiction); with noise it widens as far as the data
+    /// leave the border in doubt.
+    fn likely_border(&self, list: &[u32], values: &[f64]) -> (f64, f64) {
+        let counts = self.counts(list);
+        let bits = self.bits(&counts);
+        let mut totals: Vec<(usize, f64)> = Vec::new();
+        self.scan(list, values, &counts, bits, |k, total| {
+            totals.push((k, total))
+        });
+        let value = |k: usize| values[list[k] as usize];
+        let Some(best) = (0..totals.len()).min_by(|&a, &b| totals[a].1.total_cmp(&totals[b].1))
+        else {
+            return (value(0), value(list.len() - 1));
+        };
+        let within = |j: usize| totals[j].1 <= totals[best].1 + LIKELY_BITS;
+        let first = (0..best)
+            .rev()
+            .take_while(|&j| within(j))
+            .last()
+            .unwrap_or(best);
+        let last = (best + 1..totals.len())
+            .take_while(|&j| within(j))
+            .last()
+            .unwrap_or(best);
+        (value(totals[first].0), value(totals[last].0 + 1))
+    }
+
+    /// The landmarks of a node's cuts on `var`: each in the middle of where the border between
+    /// its two neighbouring intervals is likely (see [`Grower::likely_border`]), with half that
+    /// stretch as its uncertainty.
+    fn place_landmarks(&self, list: &[u32], var: usize, cuts: &[usize]) -> Vec<Landmark> {
+        let values = &self.samples.context[var];
+        let value = |k: usize| values[list[k] as usize];
+        let plain: Vec<Landmark> = cuts
+            .iter()
+            .map(|&k| {
+                let (lo, hi) = (value(k), value(k + 1));
+                Landmark {
+                    var,
+                    value: lo + (hi - lo) / 2.0,
+                    error: (hi - lo) / 2.0,
+                }
+            })
+            .collect();
+        let mut marks = Vec::with_capacity(cuts.len());
+        for c in 0..cuts.len() {
+            let start = if c == 0 { 0 } else { cuts[c - 1] + 1 };
+            let end = cuts.get(c + 1).map_or(list.len(), |&next| next + 1);
+            let (lo, hi) = self.likely_border(&list[start..end], values);
+            marks.push(Landmark {
+                var,
+                value: lo + (hi - lo) / 2.0,
+                error: (hi - lo) / 2.0,
+            });
+        }
+        // Landmarks placed that way must still keep every interval's samples apart; where they
+        // would not, the plain midpoints between neighbouring values do.
+        let keeps_order = marks.windows(2).all(|w| w[0].value < w[1].value)
+            && marks.iter().enumerate().all(|(c, m)| {
+                let start = if c == 0 { 0 } else { cuts[c - 1] + 1 };
+                let end = cuts.get(c + 1).map_or(list.len() - 1, |&next| next);
+                value(start) < m.value && m.value <= value(end)
+            });
+        if keeps_order { marks } else { plain }
+    }
+}
+
+/// Two neighbouring leaves as one: bounds joined on `var`, counts summed, ranges seen joined.
+fn merge_leaves(a: &Leaf, b: &Leaf, var: usize) -> Leaf {
+    let bounds = a
+        .bounds
+        .iter()
+        .map(|&(v, bound)| {
+            if v != var {
+                return (v, bound);
+            }
+            let other = b.bounds.iter().find(|(w, _)| *w == var).map(|(_, x)| *x);
+            let joined = match (bound, other) {
+                (Bound::Range(lo, _), Some(Bound::Range(_, hi))) => Bound::Range(lo, hi),
+                (Bound::Signs(p), Some(Bound::Signs(q))) => Bound::Signs(p.union(q)),
+                (bound, _) => bound,
+            };
+            (v, joined)
+        })
+        .collect();
+    let counts = a
+        .counts
+        .iter()
+        .zip(&b.counts)
+        .map(|(x, y)| [x[0] + y[0], x[1] + y[1], x[2] + y[2]])
+        .collect();
+    let seen = a
+        .seen
+        .iter()
+        .map(|&(v, lo, hi)| {
+            b.seen
+                .iter()
+                .find(|(w, _, _)| *w == v)
+                .map_or((v, lo, hi), |&(_, l, h)| (v, lo.min(l), hi.max(h)))
+        })
+        .collect();
+    Leaf {
+        bounds,
+        visits: Vec::new(),
+        counts,
+        seen,
     }
 }
 
 /// Bounds on context variables, as a leaf keeps them.
 type Bounds = Vec<(usize, Bound)>;
 
-/// The bounds of the two children of a split at `at` on `var`; a variable not split on before
+/// The bounds of the intervals of a split at `marks` on `var`; a variable not split on before
 /// starts from its `root` bound (its domain).
-fn split_bounds(
+fn interval_bounds(
     bounds: &[(usize, Bound)],
     root: &[(usize, Bound)],
     var: usize,
-    at: f64,
-) -> (Bounds, Bounds) {
-    let mut left = bounds.to_vec();
-    let mut right = bounds.to_vec();
+    marks: &[Landmark],
+) -> Vec<Bounds> {
     let current = bounds
         .iter()
         .chain(root)
         .find(|(v, _)| *v == var)
         .map(|(_, b)| *b)
         .unwrap_or(Bound::Range(f64::NEG_INFINITY, f64::INFINITY));
-    let (l, r) = match current {
-        Bound::Range(min, max) => (Bound::Range(min, at), Bound::Range(at, max)),
-        Bound::Signs(signs) => (
-            Bound::Signs(signs.iter().filter(|s| f64::from(s.value()) < at).collect()),
-            Bound::Signs(
-                signs
-                    .iter()
-                    .filter(|s| f64::from(s.value()) >= at)
-                    .collect(),
-            ),
-        ),
-    };
-    for (list, bound) in [(&mut left, l), (&mut right, r)] {
-        match list.iter_mut().find(|(v, _)| *v == var) {
-            Some(slot) => slot.1 = bound,
-            None => list.push((var, bound)),
-        }
+    (0..=marks.len())
+        .map(|c| {
+            let lo = if c == 0 {
+                f64::NEG_INFINITY
+            } else {
+                marks[c - 1].value
+            };
+            let hi = marks.get(c).map_or(f64::INFINITY, |m| m.value);
+            let bound = match current {
+                Bound::Range(min, max) => Bound::Range(min.max(lo), max.min(hi)),
+                Bound::Signs(signs) => Bound::Signs(
+                    signs
+                        .iter()
+                        .filter(|s| (lo..hi).contains(&f64::from(s.value())))
+                        .collect(),
+                ),
+            };
+            let mut list = bounds.to_vec();
+            match list.iter_mut().find(|(v, _)| *v == var) {
+                Some(slot) => slot.1 = bound,
+                None => list.push((var, bound)),
+            }
+            list
+        })
+        .collect()
+}
+
+/// A row read as [`event_output`] reads it when `events`, else as [`row_output`] does.
+pub fn read_row(counts: &[u32; 3], noise: f64, events: bool) -> Option<SignSet> {
+    if events {
+        event_output(counts, noise)
+    } else {
+        row_output(counts, noise)
     }
-    (left, right)
+}
+
+/// The sign of one row of an event (a discrete variable's change): every change seen in more
+/// than the `noise` share of the row's samples, else what [`row_output`] reads.
+///
+/// No change is the absence of an event, not a behaviour of its own: an event that happens in
+/// more than the tolerated share of a row's samples is what the row can do, even when most of
+/// them did not change. Where an event's zone is not a box in the context variables, a row
+/// also holds the steps on the way into the zone (an object approached at an angle is gripped
+/// a few steps after it is first ahead), and driving on gets the event there.
+pub fn event_output(counts: &[u32; 3], noise: f64) -> Option<SignSet> {
+    let total: u32 = counts.iter().sum();
+    let floor = noise * f64::from(total);
+    let changes: SignSet = [(Sign::Minus, counts[0]), (Sign::Plus, counts[2])]
+        .into_iter()
+        .filter(|(_, c)| f64::from(*c) > floor)
+        .map(|(s, _)| s)
+        .collect();
+    if changes.is_empty() {
+        row_output(counts, noise)
+    } else {
+        Some(changes)
+    }
 }
 
 /// The sign (or ambiguous set) of one row from its counts: the majority when its share is at

@@ -1,5 +1,7 @@
 //! The learner on systems other than our robot, with known answers: landmarks must come back
-//! within a stated tolerance and truth tables exactly; noise and outliers must not add regions.
+//! within a stated tolerance and truth tables exactly; noise and outliers must not add regions,
+//! a proxy must not stand in for the variable it follows, and a small but contiguous region must
+//! not be taken for noise.
 
 use qcm_algebra::Sign;
 use qcm_learn::{LearnOptions, Learned, Trace, learn};
@@ -330,4 +332,297 @@ fn rows_never_observed_are_unknown_not_guessed() {
             .iter()
             .all(|(_, c)| !matches!(c, ConditionSpec::Is(_)))
     }));
+}
+
+/// The context variables a relation's regions name, sorted.
+fn contexts(relation: &qcm_model::spec::RelationSpec) -> Vec<String> {
+    let mut names: Vec<String> = relation
+        .regions
+        .iter()
+        .flat_map(|r| r.when.iter().map(|(name, _)| name.clone()))
+        .collect();
+    names.sort();
+    names.dedup();
+    names
+}
+
+/// Asserts that the landmarks of `relation` are exactly `expected` (variable, value), each within
+/// its stated error (plus `slack`, where noise may put a contradicting sample next to the border)
+/// and that error below `max_error`.
+fn assert_landmarks(
+    relation: &qcm_model::spec::RelationSpec,
+    expected: &[(&str, f64)],
+    max_error: f64,
+    slack: f64,
+) {
+    let mut marks: Vec<(String, f64, f64)> = relation
+        .landmarks
+        .iter()
+        .map(|l| (l.var.clone(), l.value, l.error))
+        .collect();
+    marks.sort_by(|a, b| a.0.cmp(&b.0).then(a.1.total_cmp(&b.1)));
+    assert_eq!(marks.len(), expected.len(), "{marks:?}");
+    for ((var, value, error), (evar, evalue)) in marks.iter().zip(expected) {
+        assert_eq!(var, evar, "{marks:?}");
+        assert!(
+            (value - evalue).abs() <= error + slack + 1e-9 && *error < max_error,
+            "{var} {value} +- {error}, expected {evalue}"
+        );
+    }
+}
+
+const PROXY: &str = r#"(name: "proxy", actions: [(name: "u")],
+    states: [(name: "y", min: -1.5, max: 1.5), (name: "x", min: -1.0, max: 1.0), (name: "z")])"#;
+
+#[test]
+fn a_correlated_proxy_does_not_stand_in_for_the_variable_it_follows() {
+    // z follows u while x is in [-0.3, 0.3] and goes against it outside. y follows x: exactly
+    // where x > 0, with noise of up to 0.15 where x < 0. A cut at 0.3 on y is as good as on x,
+    // and the schema lists y first, but only x gives the band with pure rows.
+    for (seed, schema_text) in [
+        (23, PROXY.to_owned()),
+        (29, PROXY.replace(r#"(name: "y""#, "(name: \"w\"")),
+    ] {
+        let proxy = if schema_text.contains("\"w\"") {
+            "w"
+        } else {
+            "y"
+        };
+        let learned = learn(
+            &schema(&schema_text),
+            &trace(&["u", proxy, "x", "z"], 3000, &mut Rng(seed), |rng| {
+                let (u, x) = (rng.sign(), rng.range(-1.0, 1.0));
+                let y = if x < 0.0 {
+                    x + rng.range(-0.15, 0.15)
+                } else {
+                    x
+                };
+                let gain = if x.abs() < 0.3 { 1.0 } else { -1.0 };
+                (vec![u, y, x, 0.0], vec![u, y, x, 0.01 * gain * u])
+            }),
+            &LearnOptions::default(),
+        )
+        .unwrap();
+        let d_z = relation(&learned, "d_z");
+        assert_eq!(contexts(d_z), ["x"], "{proxy}: {d_z:#?}");
+        assert_eq!(d_z.regions.len(), 3);
+        assert_landmarks(d_z, &[("x", -0.3), ("x", 0.3)], 0.01, 0.0);
+    }
+}
+
+#[test]
+fn a_thin_band_of_mixed_behaviour_near_a_landmark_adds_few_regions() {
+    // As `one_d`, but within 0.02 of the landmark the response is a coin toss, and an unrelated
+    // variable y is there to be split on.
+    let schema = schema(
+        r#"(name: "band", actions: [(name: "u")],
+            states: [(name: "x", min: -1.0, max: 1.0), (name: "y", min: 0.0, max: 1.0)])"#,
+    );
+    let learned = learn(
+        &schema,
+        &trace(&["u", "x", "y"], 4000, &mut Rng(31), |rng| {
+            let (u, x, y) = (rng.sign(), rng.range(-1.0, 1.0), rng.range(0.0, 1.0));
+            let gain = if (x - 0.3).abs() < 0.02 {
+                if rng.next() < 0.5 { 1.0 } else { -1.0 }
+            } else if x < 0.3 {
+                1.0
+            } else {
+                -1.0
+            };
+            (vec![u, x, y], vec![u, x + 0.01 * gain * u, y])
+        }),
+        &LearnOptions::default(),
+    )
+    .unwrap();
+    let d_x = relation(&learned, "d_x");
+    assert_eq!(contexts(d_x), ["x"], "{d_x:#?}");
+    assert!(d_x.regions.len() <= 3, "{d_x:#?}");
+    assert!(
+        d_x.landmarks.iter().all(|l| (l.value - 0.3).abs() < 0.03),
+        "{:?}",
+        d_x.landmarks
+    );
+    for (x, expected) in [(-0.5, ["-", "0", "+"]), (0.8, ["+", "0", "-"])] {
+        for (sign, out) in Sign::ALL.iter().zip(expected) {
+            assert_eq!(
+                output(&learned, "d_x", &[("x", x), ("y", 0.5)], &[*sign]).as_deref(),
+                Some(out),
+                "x={x} u={sign}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_contiguous_block_below_the_noise_share_is_a_region_and_scattered_noise_is_not() {
+    // 3% of the steps go the wrong way anywhere (scattered noise); above x = 0.97 (1.5% of the
+    // samples, about 180 of them, less than the 5% a row tolerates) the response is reversed
+    // (a region).
+    let learned = learn(
+        &schema(ONE_D),
+        &trace(&["u", "x"], 12000, &mut Rng(37), |rng| {
+            let (u, x) = (rng.sign(), rng.range(-1.0, 1.0));
+            let mut gain = if x < 0.97 { 1.0 } else { -1.0 };
+            if rng.next() < 0.03 {
+                gain = -gain;
+            }
+            (vec![u, x], vec![u, x + 0.01 * gain * u])
+        }),
+        &LearnOptions::default(),
+    )
+    .unwrap();
+    let d_x = relation(&learned, "d_x");
+    assert_eq!(d_x.regions.len(), 2, "{d_x:#?}");
+    assert_landmarks(d_x, &[("x", 0.97)], 0.01, 0.005);
+    // The block's rows have about 60 samples each, so 3% noise can put one of them past the
+    // tolerated share: the block's behaviour is what the row holds, alone or not.
+    assert_eq!(
+        output(&learned, "d_x", &[("x", 0.99)], &[Sign::Minus]).as_deref(),
+        Some("+"),
+        "{d_x:#?}"
+    );
+    assert!(
+        output(&learned, "d_x", &[("x", 0.99)], &[Sign::Plus]).is_some_and(|o| o.starts_with('-')),
+        "{d_x:#?}"
+    );
+    assert_eq!(
+        output(&learned, "d_x", &[("x", 0.5)], &[Sign::Plus]).as_deref(),
+        Some("+")
+    );
+}
+
+const SPRING: &str = r#"(name: "spring", actions: [(name: "u")],
+    states: [(name: "p", min: -1.0, max: 1.0), (name: "v", min: -1.0, max: 1.0)])"#;
+
+#[test]
+fn a_second_order_chain_gives_the_velocity_as_the_context_of_the_position() {
+    // A mass on a spring: the position p integrates the velocity v, which integrates a push u
+    // against the spring's force -2p. The force flips its sign at p = 0, and beyond |p| = 0.5
+    // it is stronger than any push. Episodes are trajectories of 40 steps with the push held
+    // for a few steps at a time, as an explorer would record them.
+    let dt = 0.01;
+    let mut trace = Trace::new(vec!["u".into(), "p".into(), "v".into()]);
+    let mut rng = Rng(41);
+    for _ in 0..300 {
+        trace.start_episode();
+        let (mut p, mut v) = (rng.range(-1.0, 1.0), rng.range(-1.0, 1.0));
+        let mut u = rng.sign();
+        for step in 0..40 {
+            if step % 5 == 0 {
+                u = rng.sign();
+            }
+            trace.push(vec![u, p, v]);
+            (p, v) = (p + v * dt, v + (u - 2.0 * p) * dt);
+        }
+        trace.push(vec![u, p, v]);
+    }
+    let learned = learn(&schema(SPRING), &trace, &LearnOptions::default()).unwrap();
+    let d_p = relation(&learned, "d_p");
+    assert!(d_p.parents.is_empty(), "{d_p:#?}");
+    assert_eq!(contexts(d_p), ["v"], "{d_p:#?}");
+    // Within 1e-4 of v = 0 the position moves less than the deadband a step: the border of `-`
+    // and `+` is known to that much.
+    assert_landmarks(d_p, &[("v", 0.0)], 0.02, 1e-4);
+    let d_v = relation(&learned, "d_v");
+    assert_eq!(d_v.parents, ["u"], "{d_v:#?}");
+    assert_eq!(contexts(d_v), ["p"], "{d_v:#?}");
+    assert_landmarks(d_v, &[("p", -0.5), ("p", 0.0), ("p", 0.5)], 0.02, 0.0);
+    for (p, expected) in [
+        (-0.8, ["+", "+", "+"]),
+        (-0.2, ["-", "+", "+"]),
+        (0.2, ["-", "-", "+"]),
+        (0.8, ["-", "-", "-"]),
+    ] {
+        for (sign, out) in Sign::ALL.iter().zip(expected) {
+            assert_eq!(
+                output(&learned, "d_v", &[("p", p), ("v", 0.0)], &[*sign]).as_deref(),
+                Some(out),
+                "p={p} u={sign}"
+            );
+        }
+    }
+}
+
+#[test]
+fn a_context_that_matters_for_one_action_only_splits_its_rows_only() {
+    // Pushing moves x whatever the gate g; lifting moves x only while g > 0.5, and only when
+    // not pushing. h is there to be split on and does not matter.
+    let schema = schema(
+        r#"(name: "gate", actions: [(name: "push"), (name: "lift")],
+            states: [(name: "x"), (name: "g", min: 0.0, max: 1.0), (name: "h", min: 0.0, max: 1.0)])"#,
+    );
+    let learned = learn(
+        &schema,
+        &trace(
+            &["push", "lift", "x", "g", "h"],
+            4000,
+            &mut Rng(43),
+            |rng| {
+                let (push, lift) = (rng.sign(), rng.sign());
+                let (g, h) = (rng.range(0.0, 1.0), rng.range(0.0, 1.0));
+                let step = if push != 0.0 {
+                    push
+                } else if g > 0.5 {
+                    lift
+                } else {
+                    0.0
+                };
+                (
+                    vec![push, lift, 0.0, g, h],
+                    vec![push, lift, 0.01 * step, g, h],
+                )
+            },
+        ),
+        &LearnOptions::default(),
+    )
+    .unwrap();
+    let d_x = relation(&learned, "d_x");
+    assert_eq!(d_x.parents, ["push", "lift"], "{d_x:#?}");
+    assert_eq!(contexts(d_x), ["g"], "{d_x:#?}");
+    assert_eq!(d_x.regions.len(), 2);
+    assert_landmarks(d_x, &[("g", 0.5)], 0.01, 0.0);
+    use Sign::{Minus, Plus, Zero};
+    for (g, row, out) in [
+        (0.2, [Plus, Minus], "+"),
+        (0.8, [Plus, Minus], "+"),
+        (0.2, [Minus, Plus], "-"),
+        (0.8, [Minus, Plus], "-"),
+        (0.2, [Zero, Plus], "0"),
+        (0.8, [Zero, Plus], "+"),
+        (0.8, [Zero, Minus], "-"),
+    ] {
+        assert_eq!(
+            output(&learned, "d_x", &[("g", g), ("h", 0.5)], &row).as_deref(),
+            Some(out),
+            "g={g} row={row:?}"
+        );
+    }
+}
+
+#[test]
+fn the_order_of_the_schema_does_not_change_the_model() {
+    // a and b are the same reading under two names: whichever the schema lists first, the
+    // same one is chosen.
+    let learn_with = |order: &str| {
+        let schema = schema(&format!(
+            r#"(name: "twins", actions: [(name: "u")], states: [{order}, (name: "z")])"#
+        ));
+        let learned = learn(
+            &schema,
+            &trace(&["u", "a", "b", "z"], 1000, &mut Rng(47), |rng| {
+                let (u, a) = (rng.sign(), rng.range(0.0, 1.0));
+                let gain = if a < 0.4 { 1.0 } else { -1.0 };
+                (vec![u, a, a, 0.0], vec![u, a, a, 0.01 * gain * u])
+            }),
+            &LearnOptions::default(),
+        )
+        .unwrap();
+        let d_z = relation(&learned, "d_z").clone();
+        (contexts(&d_z), d_z.landmarks)
+    };
+    let a = r#"(name: "a", min: 0.0, max: 1.0)"#;
+    let b = r#"(name: "b", min: 0.0, max: 1.0)"#;
+    let first = learn_with(&format!("{a}, {b}"));
+    assert_eq!(first.0.len(), 1, "{first:?}");
+    assert_eq!(first, learn_with(&format!("{b}, {a}")));
 }
