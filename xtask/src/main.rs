@@ -70,7 +70,15 @@ enum Command {
         #[arg(long, default_value_t = 3)]
         min_support: u32,
     },
-    /// For each policy, explore, learn at checkpoints, and run the scenario with each learned model.
+    /// For each policy and seed, explore, learn at checkpoints, and judge each learned model:
+    /// working when it completes the scenario and at least 95% of the 200 random layouts (seed
+    /// 8) that the scenario's own model completes.
+    ///
+    /// Prints, per policy and checkpoint, the seeds with a working model and the median scores,
+    /// then the steps to a working model per policy; with one seed (or --runs), every run's line
+    /// first. The (policy, seed) runs go in parallel (RAYON_NUM_THREADS sets how many threads);
+    /// the output is the same on any number. Exit status: 0 when the curve was measured; 2 for
+    /// bad input.
     LearningCurve {
         /// The scenario whose task the learned models must complete.
         scenario: PathBuf,
@@ -78,11 +86,34 @@ enum Command {
         #[arg(long, default_value = "babble,guided,curious", value_delimiter = ',')]
         policies: Vec<qcm_scenario::Policy>,
         /// Exploration steps at which to learn, comma separated.
-        #[arg(long, default_value = "2000,5000,10000,20000", value_delimiter = ',')]
+        #[arg(
+            long,
+            default_value = "3000,6000,12000,24000,48000",
+            value_delimiter = ','
+        )]
         checkpoints: Vec<u64>,
-        /// Seed of every random choice.
-        #[arg(long, default_value_t = 1)]
-        seed: u64,
+        /// Exploration seeds: a comma-separated list of seeds and inclusive ranges, such as
+        /// `1..20` or `1,4,10..12` (`--seed` is the same option).
+        #[arg(
+            long,
+            alias = "seed",
+            default_value = "1",
+            value_delimiter = ',',
+            value_parser = seed_range
+        )]
+        seeds: Vec<std::ops::RangeInclusive<u64>>,
+        /// Run the 200 layouts for every learned model, not only for those that complete the
+        /// scenario (slower: a failing model tends to spend the step budget on every layout).
+        #[arg(long)]
+        all_layouts: bool,
+        /// Print every run's line (policy, seed, checkpoint) before the summary; always done
+        /// with one seed.
+        #[arg(long)]
+        runs: bool,
+        /// Draw the curve (share of seeds working against steps, one line per policy) as SVG to
+        /// this file.
+        #[arg(long, value_name = "FILE")]
+        svg: Option<PathBuf>,
     },
     /// Run a scenario on many random layouts and print the success rate per class of layout and
     /// the steps against the wall-aware lower bound.
@@ -162,8 +193,18 @@ fn main() -> ExitCode {
             scenario,
             policies,
             checkpoints,
-            seed,
-        } => done(curve(&scenario, &policies, &checkpoints, seed)),
+            seeds,
+            all_layouts,
+            runs,
+            svg,
+        } => {
+            let mut options =
+                qcm_scenario::CurveOptions::new(&policies, &checkpoints, &seed_list(&seeds));
+            if all_layouts {
+                options.judging = qcm_scenario::Judging::Full;
+            }
+            done(curve(&scenario, &options, runs, svg.as_deref()))
+        }
         Command::Sweep {
             scenario,
             layouts,
@@ -254,19 +295,91 @@ fn learn(
     )
 }
 
+/// A seed or an inclusive range of seeds: `7` or `1..20`.
+fn seed_range(text: &str) -> Result<std::ops::RangeInclusive<u64>, String> {
+    let number = |t: &str| {
+        t.trim()
+            .parse::<u64>()
+            .map_err(|_| format!("`{t}` is not a seed (a whole number)"))
+    };
+    match text.split_once("..") {
+        Some((a, b)) => {
+            let (a, b) = (number(a)?, number(b.strip_prefix('=').unwrap_or(b))?);
+            if a > b {
+                return Err(format!(
+                    "the range {text} is empty (write the smaller seed first)"
+                ));
+            }
+            Ok(a..=b)
+        }
+        None => number(text).map(|n| n..=n),
+    }
+}
+
+/// The seeds of the ranges, each once, in the order first given.
+fn seed_list(ranges: &[std::ops::RangeInclusive<u64>]) -> Vec<u64> {
+    let mut seeds: Vec<u64> = Vec::new();
+    for seed in ranges.iter().flat_map(|r| r.clone()) {
+        if !seeds.contains(&seed) {
+            seeds.push(seed);
+        }
+    }
+    seeds
+}
+
 fn curve(
     path: &Path,
-    policies: &[qcm_scenario::Policy],
-    checkpoints: &[u64],
-    seed: u64,
+    options: &qcm_scenario::CurveOptions,
+    runs: bool,
+    svg: Option<&Path>,
 ) -> Result<(), BadInput> {
+    let (policies, seeds) = (&options.policies, &options.seeds);
     let scenario = qcm_scenario::Scenario::load(path).map_err(|e| BadInput(e.into()))?;
-    let bar = indicatif::ProgressBar::new((policies.len() * checkpoints.len()) as u64);
-    let points =
-        qcm_scenario::learning_curve(&scenario, policies, checkpoints, seed, &mut |_| bar.inc(1))
-            .map_err(|e| BadInput(e.into()))?;
+    let inputs = [scenario.file.path.clone(), scenario.model_path.clone()];
+    if let Some(file) = svg {
+        refuse_inputs(file, &inputs).map_err(BadInput)?;
+    }
+    let style = |unit: &str| {
+        indicatif::ProgressStyle::with_template(&format!(
+            "{{msg}} [{{bar:40}}] {{pos}}/{{len}} {unit} ({{elapsed}}, {{eta}} left)"
+        ))
+        .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar())
+    };
+    let bar = indicatif::ProgressBar::new(qcm_scenario::WORKING_LAYOUTS as u64);
+    bar.set_style(style("layouts"));
+    bar.set_message("the working set (hand-written model)");
+    let set = qcm_scenario::WorkingSet::standard(&scenario, || bar.inc(1))
+        .map_err(|e| BadInput(e.into()))?;
     bar.finish_and_clear();
-    say(&qcm_scenario::curve_table(&points));
+    let bar = indicatif::ProgressBar::new(
+        (policies.len() * seeds.len() * options.checkpoints.len()) as u64,
+    );
+    bar.set_style(style("learned models"));
+    bar.set_message(format!(
+        "learning curve ({} policies x {} seeds)",
+        policies.len(),
+        seeds.len()
+    ));
+    let points = qcm_scenario::learning_curve(&scenario, options, &set, |_| bar.inc(1))
+        .map_err(|e| BadInput(e.into()))?;
+    bar.finish_and_clear();
+    let seeds_text = match seeds.as_slice() {
+        [one] => format!("seed {one}"),
+        _ => format!("{} seeds", seeds.len()),
+    };
+    say(&format!(
+        "learning curve of {} ({}), {seeds_text}\n",
+        scenario.file.spec.name,
+        path.display()
+    ));
+    if runs || seeds.len() == 1 {
+        say(&qcm_scenario::curve_points_table(&points));
+        say("\n");
+    }
+    say(&qcm_scenario::curve_table(&points, &set));
+    if let Some(file) = svg {
+        write(file, &qcm_scenario::curve_svg(&points), "drawing")?;
+    }
     Ok(())
 }
 
@@ -431,4 +544,22 @@ fn refuse_inputs(out: &Path, inputs: &[PathBuf]) -> anyhow::Result<()> {
         );
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::{seed_list, seed_range};
+
+    #[test]
+    fn seeds_are_single_numbers_and_inclusive_ranges_each_taken_once() {
+        let ranges: Vec<_> = ["1..3", "7", "2..=4"]
+            .iter()
+            .map(|t| seed_range(t).expect("parses"))
+            .collect();
+        assert_eq!(seed_list(&ranges), [1, 2, 3, 7, 4]);
+        assert_eq!(seed_range("5..5"), Ok(5..=5));
+        assert!(seed_range("3..1").is_err_and(|e| e.contains("empty")));
+        assert!(seed_range("a..2").is_err_and(|e| e.contains("`a`")));
+        assert!(seed_range("-1").is_err());
+    }
 }

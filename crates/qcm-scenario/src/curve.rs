@@ -1,15 +1,21 @@
-//! The learning curve: for each exploration policy, how many steps of exploration it takes
-//! before the model learned from them completes the scenario's task, and how close that model is
-//! to the scenario's own (hand-written) model at each checkpoint.
+//! The learning curve over seeds: for each exploration policy and seed, how many steps of
+//! exploration it takes before the model learned from them is *working* ([`crate::is_working`]),
+//! and how close that model is to the scenario's own (hand-written) model at each checkpoint;
+//! the curve summed up over seeds as a table and drawn as SVG.
+//!
+//! Every (policy, seed) run is independent and rayon's `collect` keeps their order, so the
+//! points, the table and the drawing are the same on any number of threads.
 
 use std::fmt::Write as _;
 
 use qcm_learn::{LearnOptions, Trace, learn};
 use qcm_model::Model;
+use rayon::prelude::*;
 
 use crate::error::ScenarioError;
 use crate::explore::{ExploreOptions, Policy, explore};
 use crate::run::{Report, Scenario, run};
+use crate::working::{Judging, WORKING_SHARE, WorkingSet, WorkingVerdict, judge};
 
 /// A run's subgoal chain as the planner pursued it: the (variable, action) of each entry on a
 /// quantity (not on a discrete variable such as a grip, whose one-step entries depend on where a
@@ -34,11 +40,13 @@ pub fn same_chain(a: &[(String, String, u64)], b: &[(String, String, u64)]) -> b
     a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.0 == y.0 && x.1 == y.1)
 }
 
-/// One checkpoint of one policy.
+/// One checkpoint of one policy and seed.
 #[derive(Debug, Clone, PartialEq)]
 pub struct CurvePoint {
     /// The policy.
     pub policy: Policy,
+    /// The exploration seed.
+    pub seed: u64,
     /// Exploration steps learned from.
     pub steps: u64,
     /// Whether the learned model loaded (it always should; `false` names a learner bug).
@@ -49,11 +57,15 @@ pub struct CurvePoint {
     pub same_chain: bool,
     /// The run's outcome (`goal attained`, `step budget spent`, `no plan`).
     pub outcome: String,
+    /// The learned model against the working definition ([`crate::is_working`]); an invalid
+    /// model completes nothing.
+    pub verdict: WorkingVerdict,
     /// Share of the hand-written model's relations with the same parents and contexts.
     pub structure: f64,
     /// Share of truth-table rows that agree over the common landmark grid.
     pub rows: f64,
-    /// The largest distance from a hand-written landmark to the nearest learned one.
+    /// The largest distance from a hand-written landmark to the nearest learned one (`None`
+    /// when some hand-written landmark has no learned one on its variable).
     pub max_landmark_error: Option<f64>,
 }
 
@@ -76,68 +88,370 @@ fn prefix(trace: &Trace, n_rows: u64) -> Trace {
     out
 }
 
-/// Explores once per policy up to the last checkpoint, then learns from each prefix and runs the
-/// scenario with the learned model. `progress` is told each point as it is measured.
+/// What a learning curve measures.
+#[derive(Debug, Clone, PartialEq)]
+pub struct CurveOptions {
+    /// The exploration policies.
+    pub policies: Vec<Policy>,
+    /// Exploration steps at which to learn.
+    pub checkpoints: Vec<u64>,
+    /// Exploration seeds.
+    pub seeds: Vec<u64>,
+    /// How much of the working set each learned model runs (default
+    /// [`Judging::StopAtCanonical`]: the layouts only for a model that completes the canonical
+    /// scenario).
+    pub judging: Judging,
+}
+
+impl CurveOptions {
+    /// These policies, checkpoints and seeds, judged with the default [`Judging`].
+    pub fn new(policies: &[Policy], checkpoints: &[u64], seeds: &[u64]) -> CurveOptions {
+        CurveOptions {
+            policies: policies.to_vec(),
+            checkpoints: checkpoints.to_vec(),
+            seeds: seeds.to_vec(),
+            judging: Judging::default(),
+        }
+    }
+}
+
+/// The learning curve: for every policy and every seed, explores once up to the last
+/// checkpoint, then learns (with the default [`LearnOptions`]) from the first `steps` steps at
+/// each checkpoint, and judges the learned model against the working definition on `set`
+/// (computed from the same scenario, see [`WorkingSet::standard`]), comparing it with the
+/// scenario's own model as it goes.
+///
+/// The (policy, seed) runs go in parallel on rayon's current thread pool; the points come back
+/// policy by policy, seed by seed, checkpoint by checkpoint in the order given, whatever the
+/// threads. `progress` is told each point as it is measured, from whichever thread measured it.
+///
+/// ```no_run
+/// use qcm_scenario::{CurveOptions, Policy, Scenario, WorkingSet, curve_table, learning_curve};
+///
+/// let scenario = Scenario::load("scenarios/pick_and_place.ron")?;
+/// let set = WorkingSet::standard(&scenario, || {})?;
+/// let seeds: Vec<u64> = (1..=20).collect();
+/// let options = CurveOptions::new(&[Policy::Guided], &[12_000, 24_000], &seeds);
+/// let points = learning_curve(&scenario, &options, &set, |_| {})?;
+/// print!("{}", curve_table(&points, &set));
+/// # Ok::<(), Box<dyn std::error::Error>>(())
+/// ```
 pub fn learning_curve(
     scenario: &Scenario,
-    policies: &[Policy],
-    checkpoints: &[u64],
-    seed: u64,
-    progress: &mut dyn FnMut(&CurvePoint),
+    options: &CurveOptions,
+    set: &WorkingSet,
+    progress: impl Fn(&CurvePoint) + Sync,
 ) -> Result<Vec<CurvePoint>, ScenarioError> {
-    let last = checkpoints.iter().copied().max().unwrap_or(0);
     let hand = chain_signature(&scenario.model, &run(scenario)?.report);
-    let mut points = Vec::new();
-    for &policy in policies {
-        let mut options = ExploreOptions::new(last, policy);
-        options.seed = seed;
-        let exploration = explore(scenario, &options, &mut |_| {})?;
-        for &steps in checkpoints {
-            let trace = prefix(&exploration.trace, steps);
-            let learned = learn(&exploration.schema, &trace, &LearnOptions::default())
-                .map_err(|e| ScenarioError::Learn(e.to_string()))?;
-            let point = match Model::from_spec(&learned.spec) {
-                Ok(model) => {
-                    let diff = qcm_model::diff(&scenario.model, &model);
-                    let with_learned = scenario.with_model(model, learned.spec)?;
-                    let outcome = run(&with_learned)?.report;
-                    let mine = chain_signature(&with_learned.model, &outcome);
-                    CurvePoint {
-                        policy,
-                        steps,
-                        valid: true,
-                        success: outcome.success,
-                        same_chain: outcome.success && same_chain(&hand, &mine),
-                        outcome: outcome.outcome,
-                        structure: diff.structure_score(),
-                        rows: diff.row_score(),
-                        max_landmark_error: diff.max_landmark_error(),
-                    }
-                }
-                Err(_) => CurvePoint {
+    let runs: Vec<(Policy, u64)> = options
+        .policies
+        .iter()
+        .flat_map(|&policy| options.seeds.iter().map(move |&seed| (policy, seed)))
+        .collect();
+    let points: Vec<Result<Vec<CurvePoint>, ScenarioError>> = runs
+        .par_iter()
+        .map(|&(policy, seed)| curve_run(scenario, &hand, (policy, seed), options, set, &progress))
+        .collect();
+    let mut out = Vec::new();
+    for run_points in points {
+        out.extend(run_points?);
+    }
+    Ok(out)
+}
+
+/// One (policy, seed) run of [`learning_curve`].
+fn curve_run(
+    scenario: &Scenario,
+    hand: &[(String, String, u64)],
+    (policy, seed): (Policy, u64),
+    options: &CurveOptions,
+    set: &WorkingSet,
+    progress: &(impl Fn(&CurvePoint) + Sync),
+) -> Result<Vec<CurvePoint>, ScenarioError> {
+    let last = options.checkpoints.iter().copied().max().unwrap_or(0);
+    let mut explore_options = ExploreOptions::new(last, policy);
+    explore_options.seed = seed;
+    let exploration = explore(scenario, &explore_options, &mut |_| {})?;
+    let mut points = Vec::with_capacity(options.checkpoints.len());
+    for &steps in &options.checkpoints {
+        let trace = prefix(&exploration.trace, steps);
+        let learned = learn(&exploration.schema, &trace, &LearnOptions::default())
+            .map_err(|e| ScenarioError::Learn(e.to_string()))?;
+        let point = match Model::from_spec(&learned.spec) {
+            Ok(model) => {
+                let diff = qcm_model::diff(&scenario.model, &model);
+                let with_learned = scenario.with_model(model, learned.spec)?;
+                let (report, verdict) = judge(&with_learned, set, options.judging)?;
+                let mine = chain_signature(&with_learned.model, &report);
+                CurvePoint {
                     policy,
+                    seed,
                     steps,
-                    valid: false,
-                    success: false,
-                    same_chain: false,
-                    outcome: "learned model invalid".into(),
-                    structure: 0.0,
-                    rows: 0.0,
-                    max_landmark_error: None,
-                },
-            };
-            progress(&point);
-            points.push(point);
-        }
+                    valid: true,
+                    success: report.success,
+                    same_chain: report.success && same_chain(hand, &mine),
+                    outcome: report.outcome,
+                    verdict,
+                    structure: diff.structure_score(),
+                    rows: diff.row_score(),
+                    max_landmark_error: diff.max_landmark_error(),
+                }
+            }
+            Err(_) => CurvePoint {
+                policy,
+                seed,
+                steps,
+                valid: false,
+                success: false,
+                same_chain: false,
+                outcome: "learned model invalid".into(),
+                verdict: WorkingVerdict::new(false, None, set.eligible.len()),
+                structure: 0.0,
+                rows: 0.0,
+                max_landmark_error: None,
+            },
+        };
+        progress(&point);
+        points.push(point);
     }
     Ok(points)
 }
 
-/// The learning curve as a table: one line per checkpoint, then steps to the first success per policy.
-pub fn curve_table(points: &[CurvePoint]) -> String {
+/// The policy's name as the command line spells it.
+pub fn policy_name(policy: Policy) -> String {
+    format!("{policy:?}").to_lowercase()
+}
+
+/// The median by nearest rank (the lower of the two middle values for an even count) of values
+/// ordered by `key`, or `None` when there are none.
+fn median_by<T: Copy, K: PartialOrd>(values: &[T], key: impl Fn(&T) -> K) -> Option<T> {
+    let mut sorted = values.to_vec();
+    sorted.sort_by(|a, b| {
+        key(a)
+            .partial_cmp(&key(b))
+            .unwrap_or(std::cmp::Ordering::Equal)
+    });
+    (!sorted.is_empty()).then(|| sorted[sorted.len().div_ceil(2) - 1])
+}
+
+/// A value where `None` means "never" or "unmatched": larger than every number.
+fn none_last(value: &Option<f64>) -> (bool, f64) {
+    (value.is_none(), value.unwrap_or(0.0))
+}
+
+/// The learning curve at one checkpoint of one policy, over its seeds. Medians are by nearest
+/// rank (the lower of the two middle values for an even count of seeds).
+#[derive(Debug, Clone, PartialEq)]
+pub struct CurveSummary {
+    /// The policy.
+    pub policy: Policy,
+    /// Exploration steps learned from.
+    pub steps: u64,
+    /// Seeds measured.
+    pub n_seeds: usize,
+    /// Seeds whose learned model is working.
+    pub n_working: usize,
+    /// Seeds whose learned model completes the canonical scenario.
+    pub n_canonical: usize,
+    /// Median share of the working set's layouts completed, over the seeds whose model ran them
+    /// (with [`Judging::StopAtCanonical`], those that complete the canonical scenario); `None`
+    /// when none did.
+    pub median_share: Option<f64>,
+    /// Median structure score.
+    pub median_structure: f64,
+    /// Median rows score.
+    pub median_rows: f64,
+    /// Median largest landmark error; `None` when more than half the seeds leave a hand-written
+    /// landmark unmatched (an unmatched landmark counts as larger than any error).
+    pub median_landmark_error: Option<f64>,
+}
+
+/// The (policy, steps) pairs of `points`, in the order they first appear.
+fn checkpoints_of(points: &[CurvePoint]) -> Vec<(Policy, u64)> {
+    let mut out: Vec<(Policy, u64)> = Vec::new();
+    for p in points {
+        if !out.contains(&(p.policy, p.steps)) {
+            out.push((p.policy, p.steps));
+        }
+    }
+    out
+}
+
+/// The policies of `points`, in the order they first appear.
+fn policies_of(points: &[CurvePoint]) -> Vec<Policy> {
+    let mut out: Vec<Policy> = Vec::new();
+    for p in points {
+        if !out.contains(&p.policy) {
+            out.push(p.policy);
+        }
+    }
+    out
+}
+
+/// The curve summed up over seeds: one summary per (policy, checkpoint), in the order of the points.
+pub fn curve_summary(points: &[CurvePoint]) -> Vec<CurveSummary> {
+    checkpoints_of(points)
+        .into_iter()
+        .map(|(policy, steps)| {
+            let mine: Vec<&CurvePoint> = points
+                .iter()
+                .filter(|p| p.policy == policy && p.steps == steps)
+                .collect();
+            let median = |f: &dyn Fn(&CurvePoint) -> f64| {
+                let values: Vec<f64> = mine.iter().map(|p| f(p)).collect();
+                median_by(&values, |&x| x).unwrap_or(0.0)
+            };
+            let landmarks: Vec<Option<f64>> = mine.iter().map(|p| p.max_landmark_error).collect();
+            let shares: Vec<f64> = mine.iter().filter_map(|p| p.verdict.share).collect();
+            CurveSummary {
+                policy,
+                steps,
+                n_seeds: mine.len(),
+                n_working: mine.iter().filter(|p| p.verdict.working).count(),
+                n_canonical: mine.iter().filter(|p| p.verdict.canonical).count(),
+                median_share: median_by(&shares, |&x| x),
+                median_structure: median(&|p| p.structure),
+                median_rows: median(&|p| p.rows),
+                median_landmark_error: median_by(&landmarks, none_last).flatten(),
+            }
+        })
+        .collect()
+}
+
+/// How many exploration steps each seed of one policy needed before its learned model was working.
+#[derive(Debug, Clone, PartialEq)]
+pub struct StepsToWorking {
+    /// The policy.
+    pub policy: Policy,
+    /// Per seed, in the order of the points: the smallest checkpoint at which the learned model
+    /// is working, or `None` when it is at none. (A model working at one checkpoint need not be
+    /// at the next: the curve is not monotone.)
+    pub per_seed: Vec<(u64, Option<u64>)>,
+    /// The median over the seeds by nearest rank, `None` ("never") counting as more than any
+    /// number of steps: `None` when half the seeds or more never get a working model.
+    pub median: Option<u64>,
+    /// The worst seed's: `None` when some seed never gets a working model.
+    pub worst: Option<u64>,
+}
+
+/// Steps to a working model, per policy, in the order of the points.
+pub fn steps_to_working(points: &[CurvePoint]) -> Vec<StepsToWorking> {
+    policies_of(points)
+        .into_iter()
+        .map(|policy| {
+            let mut per_seed: Vec<(u64, Option<u64>)> = Vec::new();
+            for p in points.iter().filter(|p| p.policy == policy) {
+                let idx = match per_seed.iter().position(|&(seed, _)| seed == p.seed) {
+                    Some(idx) => idx,
+                    None => {
+                        per_seed.push((p.seed, None));
+                        per_seed.len() - 1
+                    }
+                };
+                if p.verdict.working {
+                    let first = &mut per_seed[idx].1;
+                    *first = Some(first.map_or(p.steps, |s| s.min(p.steps)));
+                }
+            }
+            let firsts: Vec<Option<u64>> = per_seed.iter().map(|&(_, s)| s).collect();
+            let key = |s: &Option<u64>| (s.is_none(), s.unwrap_or(0));
+            let median = median_by(&firsts, key).flatten();
+            let worst = firsts.iter().copied().max_by_key(key).flatten();
+            StepsToWorking {
+                policy,
+                per_seed,
+                median,
+                worst,
+            }
+        })
+        .collect()
+}
+
+/// `Some(steps)` as a number, `None` as `never`.
+fn steps_or_never(steps: Option<u64>) -> String {
+    steps.map_or("never".to_owned(), |s| s.to_string())
+}
+
+/// The learning curve summed up over seeds: what a working model is on `set`; one line per
+/// policy and checkpoint with the seeds whose model is working, those whose model completes the
+/// canonical task, and the medians of the layouts' share, the structure score, the rows score
+/// and the largest landmark error; then, per policy, the steps to a working model (median and
+/// worst seed, and each seed that gets one).
+pub fn curve_table(points: &[CurvePoint], set: &WorkingSet) -> String {
     let mut out = format!(
-        "{:<8} {:>8}  {:<18} {:>10} {:>9} {:>6} {:>13}\n",
-        "policy", "steps", "outcome", "same chain", "structure", "rows", "max landmark"
+        "working: completes the canonical task and at least {:.0}% of the {} of {} random layouts (seed {}) that the hand-written model completes\n\
+         working, canonical: the seeds whose learned model is working, and those whose model completes the canonical task\n\
+         layouts: median share of the layouts completed, over the seeds whose model ran them (by default those that complete the canonical task)\n\
+         structure, rows, max landmark: medians over the seeds (nearest rank); unmatched: a hand-written landmark has no learned one\n\n",
+        100.0 * WORKING_SHARE,
+        set.eligible.len(),
+        set.n_drawn,
+        set.seed
+    );
+    let _ = writeln!(
+        out,
+        "{:<8} {:>8} {:>8} {:>10} {:>8} {:>10} {:>6} {:>13}",
+        "policy", "steps", "working", "canonical", "layouts", "structure", "rows", "max landmark"
+    );
+    for s in curve_summary(points) {
+        let landmark = s
+            .median_landmark_error
+            .map_or("unmatched".to_owned(), |e| format!("{e:.3}"));
+        let share = s
+            .median_share
+            .map_or("-".to_owned(), |x| format!("{:.1}%", 100.0 * x));
+        let _ = writeln!(
+            out,
+            "{:<8} {:>8} {:>8} {:>10} {:>8} {:>9.0}% {:>5.0}% {:>13}",
+            policy_name(s.policy),
+            s.steps,
+            format!("{}/{}", s.n_working, s.n_seeds),
+            format!("{}/{}", s.n_canonical, s.n_seeds),
+            share,
+            100.0 * s.median_structure,
+            100.0 * s.median_rows,
+            landmark
+        );
+    }
+    out.push_str("\nsteps to a working model (the first checkpoint at which it is working):\n");
+    for s in steps_to_working(points) {
+        let working: Vec<String> = s
+            .per_seed
+            .iter()
+            .filter_map(|&(seed, steps)| steps.map(|steps| format!("seed {seed} at {steps}")))
+            .collect();
+        let _ = writeln!(
+            out,
+            "{:<8} median {}, worst seed {}; working: {}",
+            policy_name(s.policy),
+            steps_or_never(s.median),
+            steps_or_never(s.worst),
+            if working.is_empty() {
+                "none".to_owned()
+            } else {
+                working.join(", ")
+            }
+        );
+    }
+    out
+}
+
+/// Every point as a table, one line per policy, seed and checkpoint: the canonical run's
+/// outcome, whether its chain is the hand-written model's, the layouts completed, whether the
+/// model is working, and the scores.
+pub fn curve_points_table(points: &[CurvePoint]) -> String {
+    let mut out = format!(
+        "{:<8} {:>5} {:>8}  {:<18} {:>10} {:>9} {:>7} {:>9} {:>6} {:>13}\n",
+        "policy",
+        "seed",
+        "steps",
+        "outcome",
+        "same chain",
+        "layouts",
+        "working",
+        "structure",
+        "rows",
+        "max landmark"
     );
     for p in points {
         let landmark = p
@@ -145,47 +459,148 @@ pub fn curve_table(points: &[CurvePoint]) -> String {
             .map_or("unmatched".to_owned(), |e| format!("{e:.3}"));
         let _ = writeln!(
             out,
-            "{:<8} {:>8}  {:<18} {:>10} {:>8.0}% {:>5.0}% {:>13}",
-            format!("{:?}", p.policy).to_lowercase(),
+            "{:<8} {:>5} {:>8}  {:<18} {:>10} {:>9} {:>7} {:>8.0}% {:>5.0}% {:>13}",
+            policy_name(p.policy),
+            p.seed,
             p.steps,
             p.outcome,
             if p.same_chain { "yes" } else { "no" },
+            p.verdict
+                .n_completed
+                .map_or("-".to_owned(), |n| format!("{n}/{}", p.verdict.n_eligible)),
+            if p.verdict.working { "yes" } else { "no" },
             100.0 * p.structure,
             100.0 * p.rows,
             landmark
         );
     }
-    out.push('\n');
-    let mut policies: Vec<Policy> = Vec::new();
-    for p in points {
-        if !policies.contains(&p.policy) {
-            policies.push(p.policy);
-        }
+    out
+}
+
+const SVG_W: f64 = 720.0;
+const SVG_H: f64 = 420.0;
+const PLOT_LEFT: f64 = 70.0;
+const PLOT_RIGHT: f64 = 540.0;
+const PLOT_TOP: f64 = 50.0;
+const PLOT_BOTTOM: f64 = 350.0;
+const LINE_COLOURS: [&str; 6] = [
+    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b",
+];
+const LINE_DASHES: [&str; 3] = ["", "8 4", "2 3"];
+
+/// The learning curve drawn as SVG: exploration steps on a log x axis, the share of seeds with
+/// a working model on the y axis, one line per policy (its own colour and dash, so lines that
+/// coincide stay visible), with a legend and axis labels. Each point's tooltip gives the count.
+pub fn curve_svg(points: &[CurvePoint]) -> String {
+    let summary = curve_summary(points);
+    let steps: Vec<f64> = summary.iter().map(|s| s.steps.max(1) as f64).collect();
+    let lo = steps.iter().copied().fold(f64::INFINITY, f64::min);
+    let hi = steps.iter().copied().fold(0.0f64, f64::max);
+    let (lo, hi) = if steps.is_empty() {
+        (1.0, 10.0)
+    } else {
+        (lo.log10() - 0.1, hi.log10().max(lo.log10() + 0.2) + 0.1)
+    };
+    let x = |s: f64| PLOT_LEFT + (s.log10() - lo) / (hi - lo) * (PLOT_RIGHT - PLOT_LEFT);
+    let y = |share: f64| PLOT_BOTTOM - share * (PLOT_BOTTOM - PLOT_TOP);
+    let mut out = String::new();
+    let _ = writeln!(
+        out,
+        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{SVG_W}" height="{SVG_H}" viewBox="0 0 {SVG_W} {SVG_H}" font-family="Helvetica, Arial, sans-serif" font-size="13">"##
+    );
+    let _ = writeln!(
+        out,
+        r##"<rect x="0" y="0" width="{SVG_W}" height="{SVG_H}" fill="#ffffff"/>"##
+    );
+    let _ = writeln!(
+        out,
+        r#"<text x="{PLOT_LEFT}" y="28" font-weight="bold">Learning curve: share of seeds whose learned model is working</text>"#
+    );
+    for tick in [0.0, 0.25, 0.5, 0.75, 1.0] {
+        let _ = writeln!(
+            out,
+            r##"<line x1="{PLOT_LEFT}" y1="{0:.1}" x2="{PLOT_RIGHT}" y2="{0:.1}" stroke="#dddddd"/><text x="{1:.1}" y="{2:.1}" text-anchor="end">{3:.0}%</text>"##,
+            y(tick),
+            PLOT_LEFT - 6.0,
+            y(tick) + 4.0,
+            100.0 * tick
+        );
     }
-    for policy in policies {
-        let mine: Vec<&CurvePoint> = points.iter().filter(|p| p.policy == policy).collect();
-        let name = format!("{policy:?}").to_lowercase();
-        match mine.iter().find(|p| p.success) {
-            Some(p) => {
-                let _ = writeln!(
-                    out,
-                    "{name}: the learned model first completes the task after {} exploration steps{}",
-                    p.steps,
-                    match mine.iter().find(|p| p.same_chain) {
-                        Some(q) =>
-                            format!(", with the hand-written model's chain after {}", q.steps),
-                        None => ", never with the hand-written model's chain".to_owned(),
-                    }
-                );
-            }
-            None => {
-                let max = mine.iter().map(|p| p.steps).max().unwrap_or(0);
-                let _ = writeln!(
-                    out,
-                    "{name}: no learned model completed the task within {max} exploration steps"
-                );
-            }
-        }
+    let mut ticks: Vec<u64> = summary.iter().map(|s| s.steps.max(1)).collect();
+    ticks.sort_unstable();
+    ticks.dedup();
+    for tick in ticks {
+        let _ = writeln!(
+            out,
+            r##"<line x1="{0:.1}" y1="{PLOT_TOP}" x2="{0:.1}" y2="{PLOT_BOTTOM}" stroke="#eeeeee"/><text x="{0:.1}" y="{1:.1}" text-anchor="middle">{tick}</text>"##,
+            x(tick as f64),
+            PLOT_BOTTOM + 18.0
+        );
     }
+    let _ = writeln!(
+        out,
+        r##"<rect x="{PLOT_LEFT}" y="{PLOT_TOP}" width="{:.1}" height="{:.1}" fill="none" stroke="#333333"/>"##,
+        PLOT_RIGHT - PLOT_LEFT,
+        PLOT_BOTTOM - PLOT_TOP
+    );
+    let _ = writeln!(
+        out,
+        r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">exploration steps (log scale, 60 per simulated second)</text>"#,
+        (PLOT_LEFT + PLOT_RIGHT) / 2.0,
+        PLOT_BOTTOM + 42.0
+    );
+    let (label_x, label_y) = (20.0, (PLOT_TOP + PLOT_BOTTOM) / 2.0);
+    let _ = writeln!(
+        out,
+        r#"<text x="{label_x}" y="{label_y:.1}" text-anchor="middle" transform="rotate(-90 {label_x} {label_y:.1})">seeds with a working model</text>"#
+    );
+    for (idx, policy) in policies_of(points).into_iter().enumerate() {
+        let colour = LINE_COLOURS[idx % LINE_COLOURS.len()];
+        let dash = LINE_DASHES[idx % LINE_DASHES.len()];
+        let dash = if dash.is_empty() {
+            String::new()
+        } else {
+            format!(r#" stroke-dasharray="{dash}""#)
+        };
+        let mut mine: Vec<&CurveSummary> = summary.iter().filter(|s| s.policy == policy).collect();
+        mine.sort_by_key(|s| s.steps);
+        let share = |s: &CurveSummary| s.n_working as f64 / s.n_seeds.max(1) as f64;
+        let line: Vec<String> = mine
+            .iter()
+            .map(|s| format!("{:.1},{:.1}", x(s.steps.max(1) as f64), y(share(s))))
+            .collect();
+        let _ = writeln!(
+            out,
+            r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="2.5"{dash}/>"#,
+            line.join(" ")
+        );
+        for s in &mine {
+            let _ = writeln!(
+                out,
+                r#"<circle cx="{:.1}" cy="{:.1}" r="4" fill="{colour}"><title>{} at {} steps: {}/{} seeds working</title></circle>"#,
+                x(s.steps.max(1) as f64),
+                y(share(s)),
+                policy_name(policy),
+                s.steps,
+                s.n_working,
+                s.n_seeds
+            );
+        }
+        let seeds = match mine.first().map_or(0, |s| s.n_seeds) {
+            1 => "1 seed".to_owned(),
+            n => format!("{n} seeds"),
+        };
+        let legend_y = PLOT_TOP + 10.0 + 22.0 * idx as f64;
+        let _ = writeln!(
+            out,
+            r#"<line x1="{0:.1}" y1="{legend_y:.1}" x2="{1:.1}" y2="{legend_y:.1}" stroke="{colour}" stroke-width="2.5"{dash}/><text x="{2:.1}" y="{3:.1}">{4} ({seeds})</text>"#,
+            PLOT_RIGHT + 16.0,
+            PLOT_RIGHT + 46.0,
+            PLOT_RIGHT + 54.0,
+            legend_y + 4.0,
+            policy_name(policy)
+        );
+    }
+    out.push_str("</svg>\n");
     out
 }

@@ -25,9 +25,14 @@ mod robot;
 mod run;
 mod svg;
 mod sweep;
+mod working;
 
 pub use bound::{Reference, pick_and_place_lower_bound, pick_and_place_reference};
-pub use curve::{CurvePoint, chain_signature, curve_table, learning_curve, same_chain};
+pub use curve::{
+    CurveOptions, CurvePoint, CurveSummary, StepsToWorking, chain_signature, curve_points_table,
+    curve_summary, curve_svg, curve_table, learning_curve, policy_name, same_chain,
+    steps_to_working,
+};
 pub use error::ScenarioError;
 pub use explore::{Exploration, ExploreOptions, Policy, explore, schema_of};
 pub use file::{ControlSpec, GoalSpec, ScenarioFile, ScenarioSpec, TankSpec};
@@ -47,4 +52,8 @@ pub use svg::svg;
 pub use sweep::{
     LayoutResult, layout_file_stem, layout_scenario_ron, relative_path, sweep, sweep_csv,
     sweep_ron, sweep_table, with_layout,
+};
+pub use working::{
+    Judging, WORKING_LAYOUTS, WORKING_SEED, WORKING_SHARE, WorkingSet, WorkingSetError,
+    WorkingVerdict, is_working, judge,
 };

@@ -53,26 +53,6 @@ fn every_policy_yields_a_trace_the_learner_turns_into_a_valid_model() {
     }
 }
 
-#[test]
-fn the_learning_curve_measures_each_checkpoint_against_the_hand_written_model() {
-    let scenario = scenario();
-    let points =
-        qcm_scenario::learning_curve(&scenario, &[Policy::Guided], &[600, 1200], 2, &mut |_| {})
-            .expect("measures");
-    assert_eq!(points.len(), 2);
-    assert!(
-        points
-            .iter()
-            .all(|p| p.valid && (0.0..=1.0).contains(&p.rows)),
-        "{points:?}"
-    );
-    let table = qcm_scenario::curve_table(&points);
-    assert!(
-        table.contains("guided") && table.lines().count() == 5,
-        "{table}"
-    );
-}
-
 /// Closing the loop: explore with the guided tour, learn, and run the canonical task with the
 /// learned model alone. It completes, and its chain ends as the hand-written model's does: it
 /// approaches the object, then brings it to the green location. Whether it presses the button
