@@ -109,19 +109,21 @@ pub struct Landmark {
     pub var: usize,
     /// The border.
     pub value: f64,
-    /// Half the gap between the nearest samples on either side that behave like their side.
+    /// Half the stretch where the border is likely (see [`LIKELY_BITS`]); without noise, half
+    /// the gap between the nearest samples on either side that behave like their side.
     pub error: f64,
 }
 
 /// Options of the tree.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct TreeOptions {
-    /// Share of contradicting samples a row tolerates (see [`row_output`]); neighbouring
-    /// leaves whose rows read the same are merged.
+    /// Share of contradicting samples a row tolerates (see [`row_output`]): for a quantity's
+    /// change, contradicting samples within it cost the same however they are cut, and
+    /// neighbouring leaves whose rows read the same are merged.
     pub noise: f64,
     /// Each side of a cut must hold at least this many samples.
     pub min_support: u32,
-    /// Deepest split (a split into several intervals of one variable is one level).
+    /// Deepest split (a split at two landmarks of one variable is one level).
     pub max_depth: usize,
     /// Values of a continuous variable closer than this are one value: every interval a cut
     /// leaves must span more than this among its samples, so a region is never a point (a block
@@ -166,13 +168,13 @@ impl Sorted {
             .iter()
             .map(|&c| {
                 let values = &samples.context[c];
-                let mut order = distinct.clone();
-                order.sort_unstable_by(|a, b| {
-                    values[*a as usize]
-                        .total_cmp(&values[*b as usize])
-                        .then(a.cmp(b))
-                });
-                order
+                // Sorting keys held beside the indices is faster than looking values up.
+                let mut keyed: Vec<(u64, u32)> = distinct
+                    .iter()
+                    .map(|&i| (total_order_bits(values[i as usize]), i))
+                    .collect();
+                keyed.sort_unstable();
+                keyed.into_iter().map(|(_, i)| i).collect()
             })
             .collect();
         let nlog = (0..=samples.len())
@@ -186,6 +188,16 @@ impl Sorted {
             orders,
             nlog,
         }
+    }
+}
+
+/// The bits of `x` as an integer that sorts as [`f64::total_cmp`] does.
+fn total_order_bits(x: f64) -> u64 {
+    let bits = x.to_bits();
+    if bits >> 63 == 1 {
+        !bits
+    } else {
+        bits | (1 << 63)
     }
 }
 
@@ -307,7 +319,7 @@ struct Cut {
 }
 
 /// The split a node makes: on one variable, at one or two positions in its sorted list.
-struct Discretization {
+struct Split {
     axis: usize,
     cuts: Vec<usize>,
 }
@@ -750,7 +762,7 @@ impl Grower<'_> {
     }
 
     /// The variable whose best interval codes the node's labels shortest, if any cut pays.
-    fn best_split(&self, sorted: &[Vec<u32>], counts: &[u32], bits: f64) -> Option<Discretization> {
+    fn best_split(&self, sorted: &[Vec<u32>], counts: &[u32], bits: f64) -> Option<Split> {
         let net = |c: &Cut, bits: f64| bits - c.left_bits - c.right_bits - c.cost;
         let tops: Vec<Option<Cut>> = sorted
             .iter()
@@ -807,7 +819,7 @@ impl Grower<'_> {
                 }
             }
         }
-        best.map(|(_, cuts, axis)| Discretization { axis, cuts })
+        best.map(|(_, cuts, axis)| Split { axis, cuts })
     }
 
     /// Moves the samples of `list` (sorted by `values`, with flat `counts` and code length
