@@ -390,49 +390,15 @@ pub(crate) fn start_process(
 
 /// The closed loop in a world in another process.
 fn run_process(scenario: &Scenario, process: &ProcessSpec) -> Result<Run, ScenarioError> {
-    let spec = &scenario.file.spec;
-    let model = &scenario.model;
     let mut world = start_process(scenario, process)?;
-    let binding =
-        Binding::new(model, &world).map_err(|e| scenario.invalid("model", &e.to_string()))?;
-    let step_s = qcm_world::World::step_s(&world);
-    let done = qcm_agent::run(
-        &mut world,
-        &binding,
-        model,
-        &scenario.goal,
-        &agent_options(scenario, step_s),
-        |_, _| {},
-    );
-    if let Some(error) = world.error() {
-        return Err(scenario.invalid("process", &error.to_string()));
-    }
-    let (folded, _) = fold_corrections(&done.chain);
-    let report = Report {
-        scenario: spec.name.clone(),
-        model: model.name.clone(),
-        success: done.outcome == Outcome::Attained,
-        outcome: done.outcome.as_str().to_owned(),
-        steps: done.steps,
-        sim_seconds: done.steps as f64 * step_s,
-        reference_steps: None,
-        plan: plain_plan(&done.chain),
-        chain: folded,
-        full_chain: done.chain,
-        why_not: done.why_not,
-    };
-    Ok(Run {
-        report,
-        trace: Vec::new(),
-        start: None,
-        end: None,
+    run_other(scenario, &mut world, |w| match w.error() {
+        Some(error) => Err(scenario.invalid("process", &error.to_string())),
+        None => Ok(()),
     })
 }
 
 /// The closed loop in the tank world.
 fn run_tank(scenario: &Scenario, tank: &TankSpec) -> Result<Run, ScenarioError> {
-    let spec = &scenario.file.spec;
-    let model = &scenario.model;
     let mut world = Tank::new(tank.params, tank.setup).map_err(|source| {
         let field = match &source {
             TankError::NotPositive { field, .. }
@@ -442,24 +408,37 @@ fn run_tank(scenario: &Scenario, tank: &TankSpec) -> Result<Run, ScenarioError> 
         };
         scenario.invalid(field, &source.to_string())
     })?;
+    run_other(scenario, &mut world, |_| Ok(()))
+}
+
+/// The closed loop in a world other than the robot's, and its report (no drawing, no
+/// reference); `after` checks the world once the loop is done.
+fn run_other<W: qcm_world::World>(
+    scenario: &Scenario,
+    world: &mut W,
+    after: impl FnOnce(&W) -> Result<(), ScenarioError>,
+) -> Result<Run, ScenarioError> {
+    let model = &scenario.model;
     let binding =
-        Binding::new(model, &world).map_err(|e| scenario.invalid("model", &e.to_string()))?;
+        Binding::new(model, world).map_err(|e| scenario.invalid("model", &e.to_string()))?;
+    let step_s = world.step_s();
     let done = qcm_agent::run(
-        &mut world,
+        world,
         &binding,
         model,
         &scenario.goal,
-        &agent_options(scenario, tank.params.dt_s),
+        &agent_options(scenario, step_s),
         |_, _| {},
     );
+    after(world)?;
     let (folded, _) = fold_corrections(&done.chain);
     let report = Report {
-        scenario: spec.name.clone(),
+        scenario: scenario.file.spec.name.clone(),
         model: model.name.clone(),
         success: done.outcome == Outcome::Attained,
         outcome: done.outcome.as_str().to_owned(),
-        steps: world.step_count(),
-        sim_seconds: world.step_count() as f64 * tank.params.dt_s,
+        steps: done.steps,
+        sim_seconds: done.steps as f64 * step_s,
         reference_steps: None,
         plan: plain_plan(&done.chain),
         chain: folded,
