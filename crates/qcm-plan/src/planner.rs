@@ -30,6 +30,8 @@ pub struct Planner<'m> {
     /// Per relation: the values the face-first check reads (its contexts, and those of the
     /// changes of its sign conditions' variables), computed once.
     pub(crate) face_reads: Vec<Vec<VarId>>,
+    /// Per variable: the distances that declare it as their bearing, computed once.
+    pub(crate) bearing_of: Vec<Vec<VarId>>,
 }
 
 impl<'m> Planner<'m> {
@@ -58,10 +60,17 @@ impl<'m> Planner<'m> {
                 reads
             })
             .collect();
+        let mut bearing_of = vec![Vec::new(); model.variables().len()];
+        for id in model.observed() {
+            if let Some(bearing) = model.var(id).bearing {
+                bearing_of[bearing.index()].push(id);
+            }
+        }
         Planner {
             model,
             options,
             face_reads,
+            bearing_of,
         }
     }
 

@@ -40,11 +40,7 @@ impl<'m> Planner<'m> {
         let Some(region) = relation.active(|k| state.get(k)) else {
             return false;
         };
-        let rows = relation
-            .table(region)
-            .map(|t| t.inverse(desired))
-            .unwrap_or_default();
-        if rows.is_empty() {
+        if !relation.table(region).is_some_and(|t| t.can_yield(desired)) {
             return false;
         }
         let tolerance = match self.options.anti_orbit_tolerance {
@@ -56,10 +52,14 @@ impl<'m> Planner<'m> {
                 // The offset of the point from the line is measured from the robot: of the
                 // distances that declare this bearing, the farthest is the robot's own (a point
                 // carried ahead of it, such as a held load, is nearer the target).
-                let Some(d) = self
-                    .model
-                    .observed()
-                    .filter(|k| *k == var || self.model.var(*k).bearing == Some(bearing))
+                let Some(d) = std::iter::once(var)
+                    .chain(
+                        self.bearing_of
+                            .get(bearing.index())
+                            .into_iter()
+                            .flatten()
+                            .copied(),
+                    )
                     .filter_map(|k| state.get(k))
                     .reduce(f64::max)
                 else {
