@@ -95,9 +95,9 @@ impl<'m> Planner<'m> {
             state,
             goal: &goal.0,
         };
-        let (latched, rest): (Vec<&Subgoal>, Vec<&Subgoal>) =
-            goal.0.iter().partition(|g| self.cannot_undo(g));
-        for goal_state in latched.into_iter().chain(rest) {
+        let latched = goal.0.iter().filter(|g| self.cannot_undo(g));
+        let rest = goal.0.iter().filter(|g| !self.cannot_undo(g));
+        for goal_state in latched.chain(rest) {
             if self.holds(goal_state, state) {
                 continue;
             }

@@ -124,47 +124,24 @@ pub fn explore(
 
 /// Explores the tank world with the generic agent explorer: every episode starts at a random
 /// level (anywhere in the tank) and a random temperature (from the ambient to 60 degrees above
-/// it). Only `babble` explores a world other than the robot's: the guided tour reads the robot
-/// simulator's ground truth, and the curious explorer still speaks the robot simulator's types.
+/// it).
 fn explore_tank(
     scenario: &Scenario,
     tank: crate::file::TankSpec,
     options: &ExploreOptions,
     progress: &mut dyn FnMut(u64),
 ) -> Result<Exploration, ScenarioError> {
-    if options.policy != Policy::Babble {
-        return Err(scenario.invalid(
-            "tank",
-            "only the babble policy explores the tank: the guided tour and the curious explorer work in the robot's world only",
-        ));
-    }
     let params = tank.params;
-    // The setup is checked once, so every random start below is valid.
-    qcm_tank::Tank::new(params, tank.setup)
-        .map_err(|e| scenario.invalid("tank", &e.to_string()))?;
+    // The setup is checked once; a random start that does not fit falls back to it.
     let first = qcm_tank::Tank::new(params, tank.setup)
         .map_err(|e| scenario.invalid("tank", &e.to_string()))?;
-    let binding = qcm_agent::Binding::new(&scenario.model, &first)
-        .map_err(|e| scenario.invalid("model", &e.to_string()))?;
-    let mut babble = qcm_agent::Babble::new(&first);
-    let new_episode = |rng: &mut ChaCha8Rng| {
+    let fallback = first.clone();
+    babble_elsewhere(scenario, "tank", first, options, progress, |rng| {
         let setup = qcm_tank::TankSetup {
             level_m: rng.random_range(0.0..=params.rim_m),
             temp_c: params.ambient_c + rng.random_range(0.0..60.0),
         };
-        Ok::<_, ScenarioError>(qcm_tank::Tank::new(params, setup).unwrap_or_else(|_| first.clone()))
-    };
-    let trace = qcm_agent::explore_world(
-        &scenario.model,
-        &binding,
-        new_episode,
-        &mut babble,
-        (options.steps, options.episode_steps, options.seed),
-        progress,
-    )?;
-    Ok(Exploration {
-        trace,
-        schema: schema_of(scenario),
+        Ok(qcm_tank::Tank::new(params, setup).unwrap_or_else(|_| fallback.clone()))
     })
 }
 
@@ -176,14 +153,33 @@ fn explore_process(
     options: &ExploreOptions,
     progress: &mut dyn FnMut(u64),
 ) -> Result<Exploration, ScenarioError> {
+    let first = crate::run::start_process(scenario, process)?;
+    babble_elsewhere(scenario, "process", first, options, progress, |_| {
+        crate::run::start_process(scenario, process)
+    })
+}
+
+/// Babbling in a world other than the robot's, with the generic agent explorer: `first` tells
+/// the world's variables and actions, `new_episode` builds each episode's world. Only `babble`
+/// explores such a world: the guided tour reads the robot simulator's ground truth, and the
+/// curious explorer still speaks the robot simulator's types; `field` is where the scenario
+/// names the world, for the error.
+fn babble_elsewhere<W: qcm_world::World>(
+    scenario: &Scenario,
+    field: &str,
+    first: W,
+    options: &ExploreOptions,
+    progress: &mut dyn FnMut(u64),
+    new_episode: impl FnMut(&mut ChaCha8Rng) -> Result<W, ScenarioError>,
+) -> Result<Exploration, ScenarioError> {
     if options.policy != Policy::Babble {
         return Err(scenario.invalid(
-            "process",
-            "only the babble policy explores a world in another process",
+            field,
+            &format!(
+                "only the babble policy explores the {field} world: the guided tour and the curious explorer work in the robot's world only"
+            ),
         ));
     }
-    let start = || crate::run::start_process(scenario, process);
-    let first = start()?;
     let binding = qcm_agent::Binding::new(&scenario.model, &first)
         .map_err(|e| scenario.invalid("model", &e.to_string()))?;
     let mut babble = qcm_agent::Babble::new(&first);
@@ -191,7 +187,7 @@ fn explore_process(
     let trace = qcm_agent::explore_world(
         &scenario.model,
         &binding,
-        |_rng: &mut ChaCha8Rng| start(),
+        new_episode,
         &mut babble,
         (options.steps, options.episode_steps, options.seed),
         progress,

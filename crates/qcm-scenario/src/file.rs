@@ -196,15 +196,7 @@ impl ScenarioFile {
                     message: e.code.to_string(),
                 })?;
         let file = ScenarioFile { path, source, spec };
-        let misfit = |field: &str, message: &str| {
-            let (line, column) = file.position_of_field(field);
-            ScenarioError::Invalid {
-                file: file.path.clone(),
-                line,
-                column,
-                message: message.to_owned(),
-            }
-        };
+        let misfit = |field: &str, message: &str| file.invalid(field, message);
         let other_world = if file.spec.tank.is_some() {
             Some("tank")
         } else if file.spec.process.is_some() {
@@ -258,6 +250,17 @@ impl ScenarioFile {
             &self.source,
             self.source.find(&format!("\"{text}\"")).unwrap_or(0),
         )
+    }
+
+    /// An error about the value of `field`, at the field's position.
+    pub(crate) fn invalid(&self, field: &str, message: &str) -> ScenarioError {
+        let (line, column) = self.position_of_field(field);
+        ScenarioError::Invalid {
+            file: self.path.clone(),
+            line,
+            column,
+            message: message.to_owned(),
+        }
     }
 
     /// Line and column (1-based) of the first `field:` in the file, for errors about a value.

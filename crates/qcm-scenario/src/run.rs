@@ -67,13 +67,7 @@ impl Scenario {
 
     /// An error about a field of the scenario file, at the field's position.
     pub(crate) fn invalid(&self, field: &str, message: &str) -> ScenarioError {
-        let (line, column) = self.file.position_of_field(field);
-        ScenarioError::Invalid {
-            file: self.file.path.clone(),
-            line,
-            column,
-            message: message.to_owned(),
-        }
+        self.file.invalid(field, message)
     }
 
     /// Checks a model against the scenario's goal, control action and the simulator's observations.
@@ -86,15 +80,7 @@ impl Scenario {
     ) -> Result<Scenario, ScenarioError> {
         let spec = &file.spec;
         let at = |text: &str| file.position_of(text);
-        let invalid_field = |field: &str, message: &str| {
-            let (line, column) = file.position_of_field(field);
-            ScenarioError::Invalid {
-                file: file.path.clone(),
-                line,
-                column,
-                message: message.to_owned(),
-            }
-        };
+        let invalid_field = |field: &str, message: &str| file.invalid(field, message);
         if spec.max_steps == 0 {
             return Err(invalid_field("max_steps", "max_steps must be at least 1"));
         }
@@ -281,6 +267,31 @@ fn agent_options(scenario: &Scenario, step_s: f64) -> AgentOptions {
     }
 }
 
+/// The report of a finished agent run: its outcome, the chain folded for reading and as it
+/// happened, and the plan in plain language.
+fn report_of(
+    scenario: &Scenario,
+    done: qcm_agent::AgentRun,
+    sim_seconds: f64,
+    reference_steps: Option<u64>,
+) -> (Report, Vec<usize>) {
+    let (folded, map) = fold_corrections(&done.chain);
+    let report = Report {
+        scenario: scenario.file.spec.name.clone(),
+        model: scenario.model.name.clone(),
+        success: done.outcome == Outcome::Attained,
+        outcome: done.outcome.as_str().to_owned(),
+        steps: done.steps,
+        sim_seconds,
+        reference_steps,
+        plan: plain_plan(&done.chain),
+        chain: folded,
+        full_chain: done.chain,
+        why_not: done.why_not,
+    };
+    (report, map)
+}
+
 /// The plan in plain language: the distinct explanations of a chain, in order of first
 /// appearance.
 fn plain_plan(chain: &[ChainEntry]) -> Vec<String> {
@@ -346,25 +357,13 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
             })
         },
     );
-    let (folded, map) = fold_corrections(&done.chain);
+    // The reference is the simulator's task: the object to the green location.
+    let reference = crate::bound::pick_and_place_tolerance(&spec.goal)
+        .map(|tolerance| crate::pick_and_place_reference(&start, tolerance).steps);
+    let (report, map) = report_of(scenario, done, robot.world.time_s(), reference);
     for point in &mut trace {
         point.entry = point.entry.and_then(|i| map.get(i).copied());
     }
-    let report = Report {
-        scenario: spec.name.clone(),
-        model: model.name.clone(),
-        success: done.outcome == Outcome::Attained,
-        outcome: done.outcome.as_str().to_owned(),
-        steps: robot.world.step_count(),
-        sim_seconds: robot.world.time_s(),
-        // The reference is the simulator's task: the object to the green location.
-        reference_steps: crate::bound::pick_and_place_tolerance(&spec.goal)
-            .map(|tolerance| crate::pick_and_place_reference(&start, tolerance).steps),
-        plan: plain_plan(&done.chain),
-        chain: folded,
-        full_chain: done.chain,
-        why_not: done.why_not,
-    };
     Ok(Run {
         report,
         trace,
@@ -431,20 +430,8 @@ fn run_other<W: qcm_world::World>(
         |_, _| {},
     );
     after(world)?;
-    let (folded, _) = fold_corrections(&done.chain);
-    let report = Report {
-        scenario: scenario.file.spec.name.clone(),
-        model: model.name.clone(),
-        success: done.outcome == Outcome::Attained,
-        outcome: done.outcome.as_str().to_owned(),
-        steps: done.steps,
-        sim_seconds: done.steps as f64 * step_s,
-        reference_steps: None,
-        plan: plain_plan(&done.chain),
-        chain: folded,
-        full_chain: done.chain,
-        why_not: done.why_not,
-    };
+    let sim_seconds = done.steps as f64 * step_s;
+    let (report, _) = report_of(scenario, done, sim_seconds, None);
     Ok(Run {
         report,
         trace: Vec::new(),
