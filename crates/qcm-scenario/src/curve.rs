@@ -70,7 +70,7 @@ pub struct CurvePoint {
 }
 
 /// The first `n_rows` rows of a trace, episodes kept.
-fn prefix(trace: &Trace, n_rows: u64) -> Trace {
+pub(crate) fn prefix(trace: &Trace, n_rows: u64) -> Trace {
     let mut out = Trace::new(trace.columns.clone());
     out.step_s = trace.step_s;
     let mut left = n_rows as usize;
@@ -224,7 +224,7 @@ pub fn policy_name(policy: Policy) -> String {
 
 /// The median by nearest rank (the lower of the two middle values for an even count) of values
 /// ordered by `key`, or `None` when there are none.
-fn median_by<T: Copy, K: PartialOrd>(values: &[T], key: impl Fn(&T) -> K) -> Option<T> {
+pub(crate) fn median_by<T: Copy, K: PartialOrd>(values: &[T], key: impl Fn(&T) -> K) -> Option<T> {
     let mut sorted = values.to_vec();
     sorted.sort_by(|a, b| {
         key(a)
