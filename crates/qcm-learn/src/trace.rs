@@ -12,28 +12,30 @@
 //!   Discrete values are signs of their value (`0` and `1` for yes/no). States are any finite
 //!   number.
 //!
-//! The reader rejects, with the file, the row (1-based line number) and the column name:
+//! The reader rejects, with the file, the row (1-based line number), the column (in characters)
+//! and the column's name:
 //! a wrong number of fields, a field that is not a number, NaN or infinity, an action value
 //! that is not a sign, time going backwards, a column that the schema does not know, and a
 //! schema variable that has no column.
 
 use std::fmt::Write as _;
-use std::path::{Path, PathBuf};
+use std::path::Path;
+
+use qcm_model::source::{Location, Span, Style};
 
 /// Where in a trace file a problem is.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TracePosition {
-    /// The file as named by the caller.
-    pub file: PathBuf,
-    /// Line number, from 1 (the header is line 1).
-    pub line: usize,
+    /// The file, the line (from 1; the header is line 1) and the column in characters of the
+    /// field, or of the whole line for a problem of the line.
+    pub at: Location,
     /// The column's name, when the problem is in one column.
     pub column: Option<String>,
 }
 
 impl std::fmt::Display for TracePosition {
     fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        write!(f, "{}:{}", self.file.display(), self.line)?;
+        write!(f, "{}", self.at)?;
         if let Some(column) = &self.column {
             write!(f, ": column `{column}`")?;
         }
@@ -45,10 +47,18 @@ impl std::fmt::Display for TracePosition {
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[error("{position}: {kind}")]
 pub struct TraceError {
-    /// Where.
-    pub position: TracePosition,
+    /// Where (boxed: the excerpt's line makes it large, and errors travel in every `Result`).
+    pub position: Box<TracePosition>,
     /// What.
     pub kind: TraceErrorKind,
+}
+
+impl TraceError {
+    /// The `file:line:col: message` line, then the line of the trace with carets under the
+    /// field.
+    pub fn render(&self, style: Style) -> String {
+        qcm_model::source::render(&self.to_string(), Some(&self.position.at), style)
+    }
 }
 
 /// What can be wrong with a trace.
@@ -205,28 +215,31 @@ pub fn read_trace(
     kind_of: impl Fn(&str) -> Option<ColumnKind>,
     required: &[&str],
 ) -> Result<Trace, TraceError> {
-    let at = |line: usize, column: Option<&str>, kind: TraceErrorKind| TraceError {
-        position: TracePosition {
-            file: file.to_path_buf(),
-            line,
+    // `span` is a byte range of `text`: a field, or a whole line.
+    let at = |span: Span, column: Option<&str>, kind: TraceErrorKind| TraceError {
+        position: Box::new(TracePosition {
+            at: Location::new(file, text, span),
             column: column.map(str::to_owned),
-        },
+        }),
         kind,
     };
-    let mut lines = text
-        .lines()
-        .enumerate()
-        .map(|(i, l)| (i + 1, l.trim_end_matches('\r')));
-    let Some((_, header)) = lines.next() else {
-        return Err(at(1, None, TraceErrorKind::Empty));
+    let mut lines = text.split_inclusive('\n').scan(0, |start, l| {
+        let line = (*start, l.trim_end_matches(['\n', '\r']));
+        *start += l.len();
+        Some(line)
+    });
+    let Some((header_at, header)) = lines.next() else {
+        return Err(at(0..0, None, TraceErrorKind::Empty));
     };
+    let header_span = header_at..header_at + header.len();
     let names: Vec<&str> = header.split(',').map(str::trim).collect();
     let mut columns = Vec::new();
     let (mut episode_col, mut time_col) = (None, None);
     let mut kinds = Vec::new();
     for (idx, name) in names.iter().enumerate() {
+        let span = field_span(header_at, header, idx);
         if names[..idx].contains(name) {
-            return Err(at(1, Some(name), TraceErrorKind::DuplicateColumn));
+            return Err(at(span, Some(name), TraceErrorKind::DuplicateColumn));
         }
         match *name {
             "episode" => episode_col = Some(idx),
@@ -236,13 +249,13 @@ pub fn read_trace(
                     columns.push((*name).to_owned());
                     kinds.push((idx, kind));
                 }
-                None => return Err(at(1, Some(name), TraceErrorKind::UnknownColumn)),
+                None => return Err(at(span, Some(name), TraceErrorKind::UnknownColumn)),
             },
         }
     }
     if let Some(missing) = required.iter().find(|r| !names.contains(r)) {
         return Err(at(
-            1,
+            header_span,
             None,
             TraceErrorKind::MissingColumn {
                 name: (*missing).to_owned(),
@@ -254,15 +267,16 @@ pub fn read_trace(
     let mut last_time: Option<f64> = None;
     let mut steps_s: Vec<f64> = Vec::new();
     let mut new_episode = true;
-    for (line, text) in lines {
-        if text.trim().is_empty() {
+    for (line_at, line) in lines {
+        if line.trim().is_empty() {
             new_episode = true;
             continue;
         }
-        let fields: Vec<&str> = text.split(',').map(str::trim).collect();
+        let fields: Vec<&str> = line.split(',').map(str::trim).collect();
+        let field_at = |idx: usize| field_span(line_at, line, idx);
         if fields.len() != names.len() {
             return Err(at(
-                line,
+                line_at..line_at + line.len(),
                 None,
                 TraceErrorKind::FieldCount {
                     expected: names.len(),
@@ -282,10 +296,10 @@ pub fn read_trace(
             new_episode = false;
         }
         if let Some(t) = time_col {
-            let now = number(fields[t]).map_err(|k| at(line, Some("time_s"), k))?;
+            let now = number(fields[t]).map_err(|k| at(field_at(t), Some("time_s"), k))?;
             if let Some(previous) = last_time.filter(|p| now <= *p) {
                 return Err(at(
-                    line,
+                    field_at(t),
                     Some("time_s"),
                     TraceErrorKind::TimeBackwards { previous, now },
                 ));
@@ -302,7 +316,7 @@ pub fn read_trace(
                 ColumnKind::Action => action(field),
                 ColumnKind::Value => number(field),
             }
-            .map_err(|k| at(line, Some(names[idx]), k))?;
+            .map_err(|k| at(field_at(idx), Some(names[idx]), k))?;
             row.push(value);
         }
         trace.push(row);
@@ -312,6 +326,15 @@ pub fn read_trace(
         trace.step_s = Some(steps_s[steps_s.len() / 2]);
     }
     Ok(trace)
+}
+
+/// The bytes of field `idx` of a line that starts at byte `line_at`, without its padding.
+fn field_span(line_at: usize, line: &str, idx: usize) -> Span {
+    let start: usize = line.split(',').take(idx).map(|f| f.len() + 1).sum();
+    let raw = line.split(',').nth(idx).unwrap_or("");
+    let padding = raw.len() - raw.trim_start().len();
+    let from = line_at + start + padding;
+    from..from + raw.trim().len()
 }
 
 fn number(text: &str) -> Result<f64, TraceErrorKind> {

@@ -1,5 +1,5 @@
 //! The trace reader is strict: every bad file in `tests/traces/` gives an error naming the file,
-//! the row and the column; episodes and time are read as documented.
+//! the row and the column, shown with the line; episodes and time are read as documented.
 
 const SCHEMA: &str =
     r#"(name: "one_d", actions: [(name: "u")], states: [(name: "x", min: -1.0, max: 1.0)])"#;
@@ -16,7 +16,7 @@ fn bad_traces_name_file_row_and_column() {
         let text = std::fs::read_to_string(path).expect("fixture readable");
         let error = match qcm_learn::read_trace_for(&schema(), &text, relative) {
             Ok(trace) => panic!("{} was read: {trace:?}", path.display()),
-            Err(e) => e.to_string(),
+            Err(e) => e.render(qcm_model::source::Style::Plain),
         };
         insta::with_settings!({ omit_expression => true }, {
             insta::assert_snapshot!(error);

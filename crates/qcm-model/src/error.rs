@@ -3,16 +3,8 @@
 use std::fmt;
 use std::path::PathBuf;
 
-/// A position in a model file, 1-based.
-#[derive(Debug, Clone, PartialEq, Eq)]
-pub struct Location {
-    /// The file as the caller named it.
-    pub file: PathBuf,
-    /// Line, from 1.
-    pub line: usize,
-    /// Column in characters, from 1.
-    pub column: usize,
-}
+pub use crate::source::Location;
+use crate::source::{Style, render};
 
 /// One problem with a model, and where it is.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
@@ -26,9 +18,17 @@ pub struct ModelError {
 impl fmt::Display for ModelError {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         if let Some(loc) = &self.location {
-            write!(f, "{}:{}:{}: ", loc.file.display(), loc.line, loc.column)?;
+            write!(f, "{loc}: ")?;
         }
         write!(f, "{}", self.kind)
+    }
+}
+
+impl ModelError {
+    /// The `file:line:col: message` line, then the line of the file with carets under what it
+    /// is about.
+    pub fn render(&self, style: Style) -> String {
+        render(&self.to_string(), self.location.as_ref(), style)
     }
 }
 
@@ -48,13 +48,26 @@ impl fmt::Display for ModelErrors {
     }
 }
 
+impl ModelErrors {
+    /// Every error rendered with its excerpt ([`ModelError::render`]), a blank line between two.
+    pub fn render(&self, style: Style) -> String {
+        self.0
+            .iter()
+            .map(|e| e.render(style))
+            .collect::<Vec<_>>()
+            .join("\n\n")
+    }
+}
+
 /// What can be wrong with a model.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 #[non_exhaustive]
 pub enum ModelErrorKind {
     /// The file could not be read.
-    #[error("cannot read the model file: {message}")]
+    #[error("{}: cannot read the model file: {message}", file.display())]
     Io {
+        /// The file as the caller named it.
+        file: PathBuf,
         /// The operating system's message.
         message: String,
     },

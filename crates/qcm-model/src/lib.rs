@@ -42,13 +42,15 @@ mod error;
 mod load;
 mod locate;
 mod model;
+pub mod source;
 pub mod spec;
 mod validate;
 
 pub use diff::{LandmarkMatch, ModelDiff, diff};
 pub use error::{Location, ModelError, ModelErrorKind, ModelErrors};
-pub use load::{line_col, load_file, load_str, parse_spec};
+pub use load::{load_file, load_str, parse_spec};
 pub use model::{
     Model, Rate, Region, RegionIdx, RelId, Relation, VarId, VarKind, Variable, wrap_deg,
 };
+pub use source::line_col;
 pub use validate::UNKNOWN;

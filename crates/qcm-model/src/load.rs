@@ -2,10 +2,12 @@
 
 use std::path::Path;
 
-use crate::error::{Location, ModelError, ModelErrorKind, ModelErrors};
+use crate::error::{ModelError, ModelErrorKind, ModelErrors};
+use crate::locate::locate;
 use crate::model::Model;
+use crate::source::{Location, RonText};
 use crate::spec::ModelSpec;
-use crate::validate::{Site, into_errors, validate};
+use crate::validate::{into_errors, validate};
 
 impl Model {
     /// Validates a model written in code; errors carry no location.
@@ -43,8 +45,11 @@ pub fn load_str(source: &str, file: impl AsRef<Path>) -> Result<Model, ModelErro
     let file = file.as_ref().to_path_buf();
     let spec = parse_spec(source, &file)?;
     validate(&spec).map_err(|problems| {
+        let ron = RonText::new(source);
         ModelErrors(into_errors(problems, |site| {
-            Some(locate(source, &file, site))
+            // A site whose text is not found points at the file's opening bracket.
+            let span = locate(&ron, source, site).unwrap_or_else(|| ron.start());
+            Some(Location::new(&file, source, span))
         }))
     })
 }
@@ -56,11 +61,7 @@ pub fn parse_spec(source: &str, file: &Path) -> Result<ModelSpec, ModelErrors> {
         .from_str::<ModelSpec>(source)
         .map_err(|e| {
             ModelErrors(vec![ModelError {
-                location: Some(Location {
-                    file: file.to_path_buf(),
-                    line: e.span.start.line,
-                    column: e.span.start.col,
-                }),
+                location: Some(Location::of_ron_error(file, source, &e)),
                 kind: ModelErrorKind::Syntax {
                     message: e.code.to_string(),
                 },
@@ -73,33 +74,12 @@ pub fn load_file(path: impl AsRef<Path>) -> Result<Model, ModelErrors> {
     let path = path.as_ref();
     let source = std::fs::read_to_string(path).map_err(|e| {
         ModelErrors(vec![ModelError {
-            location: Some(Location {
-                file: path.to_path_buf(),
-                line: 1,
-                column: 1,
-            }),
+            location: None,
             kind: ModelErrorKind::Io {
+                file: path.to_path_buf(),
                 message: e.to_string(),
             },
         }])
     })?;
     load_str(&source, path)
-}
-
-/// Finds the text a problem refers to; falls back to the file start.
-fn locate(source: &str, file: &Path, site: &Site) -> Location {
-    let (line, column) = line_col(source, crate::locate::locate(source, site).unwrap_or(0));
-    Location {
-        file: file.to_path_buf(),
-        line,
-        column,
-    }
-}
-
-/// Line and column (1-based, columns in characters) of a byte offset in a text.
-pub fn line_col(source: &str, offset: usize) -> (usize, usize) {
-    let before = &source[..offset.min(source.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
 }

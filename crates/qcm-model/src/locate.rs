@@ -1,157 +1,87 @@
-//! Finding the text a validation problem refers to: a small RON tokenizer that skips strings'
-//! contents and comments, so that a word inside a doc string is never taken for a field.
+//! Where in a model file a validation problem sits: the [`Site`] that validation records, and
+//! the search that finds its text again with the token-aware [`RonText`].
 
-use crate::validate::{Detail, Site};
+use std::collections::BTreeMap;
 
+use crate::source::{RonText, Span, Tok};
+
+/// Where in the file a problem sits, as search hints: the locator finds, inside the top-level
+/// `section`, the `nth` occurrence of `field: "literal"`, then the detail inside that item.
 #[derive(Debug, Clone, PartialEq)]
-enum Tok<'s> {
-    Ident(&'s str),
-    Str(&'s str),
-    Open,
-    Close,
-    Colon,
-    Other,
+pub(crate) struct Site {
+    pub section: &'static str,
+    pub field: &'static str,
+    pub literal: String,
+    pub nth: usize,
+    pub detail: Detail,
 }
 
-/// A token, its byte offset, and the bracket depth it sits at (the outer `(` of the file is depth 1).
-struct Token<'s> {
-    tok: Tok<'s>,
-    at: usize,
-    depth: usize,
+/// What inside the item a problem is about; `None` is the item's own literal.
+#[derive(Debug, Clone, PartialEq)]
+pub(crate) enum Detail {
+    None,
+    /// The first writing of a string inside the item.
+    Literal(String),
+    /// The `nth` writing of a string inside the item.
+    LiteralNth(String, usize),
+    /// The value of a field of the item (`min`, `args`, `parents`).
+    Field(&'static str),
+    /// The `when` of a region, by index.
+    Region(usize),
+    /// The `nth` writing of a string after a region's `when`.
+    RegionLiteral(usize, String, usize),
+    /// The condition after a context's name in a region's `when`: `In(0.5, 0.0)`.
+    Condition(usize, String),
+    /// The table of a region.
+    Table(usize),
+    /// A truth-table row key: the `nth` writing of `"row":` after a region's `when`.
+    Row(usize, String, usize),
+    /// A row key of the `otherwise` table, or the table itself when the key is empty.
+    Otherwise(String),
 }
 
-fn tokens(source: &str) -> Vec<Token<'_>> {
-    let bytes = source.as_bytes();
-    let mut out = Vec::new();
-    let (mut i, mut depth) = (0, 0usize);
-    while i < bytes.len() {
-        let c = bytes[i];
-        match c {
-            b'/' if bytes.get(i + 1) == Some(&b'/') => {
-                while i < bytes.len() && bytes[i] != b'\n' {
-                    i += 1;
-                }
-            }
-            b'/' if bytes.get(i + 1) == Some(&b'*') => {
-                i += 2;
-                while i + 1 < bytes.len() && !(bytes[i] == b'*' && bytes[i + 1] == b'/') {
-                    i += 1;
-                }
-                i += 2;
-            }
-            b'"' => {
-                let start = i;
-                i += 1;
-                while i < bytes.len() && bytes[i] != b'"' {
-                    i += if bytes[i] == b'\\' { 2 } else { 1 };
-                }
-                let end = i.min(bytes.len());
-                out.push(Token {
-                    tok: Tok::Str(source.get(start + 1..end).unwrap_or("")),
-                    at: start,
-                    depth,
-                });
-                i += 1;
-            }
-            b'(' | b'[' | b'{' => {
-                depth += 1;
-                out.push(Token {
-                    tok: Tok::Open,
-                    at: i,
-                    depth,
-                });
-                i += 1;
-            }
-            b')' | b']' | b'}' => {
-                out.push(Token {
-                    tok: Tok::Close,
-                    at: i,
-                    depth,
-                });
-                depth = depth.saturating_sub(1);
-                i += 1;
-            }
-            b':' => {
-                out.push(Token {
-                    tok: Tok::Colon,
-                    at: i,
-                    depth,
-                });
-                i += 1;
-            }
-            c if c.is_ascii_alphabetic() || c == b'_' => {
-                let start = i;
-                while i < bytes.len() && (bytes[i].is_ascii_alphanumeric() || bytes[i] == b'_') {
-                    i += 1;
-                }
-                out.push(Token {
-                    tok: Tok::Ident(&source[start..i]),
-                    at: start,
-                    depth,
-                });
-            }
-            c if c.is_ascii_whitespace() => i += 1,
-            _ => {
-                out.push(Token {
-                    tok: Tok::Other,
-                    at: i,
-                    depth,
-                });
-                // Skip the rest of a multi-byte character whole.
-                i += source[i..].chars().next().map_or(1, char::len_utf8);
-            }
+impl Site {
+    pub fn new(section: &'static str, field: &'static str, literal: &str, nth: usize) -> Site {
+        Site {
+            section,
+            field,
+            literal: literal.to_owned(),
+            nth,
+            detail: Detail::None,
         }
     }
-    out
+
+    /// The same item, with a detail inside it.
+    pub fn with(&self, detail: Detail) -> Site {
+        Site {
+            detail,
+            ..self.clone()
+        }
+    }
 }
 
-/// Index of the `nth` token `ident :` in `range`, optionally only at one depth.
-fn nth_field(
-    toks: &[Token<'_>],
-    range: std::ops::Range<usize>,
-    ident: &str,
-    depth: Option<usize>,
-    nth: usize,
-) -> Option<usize> {
-    range
-        .filter(|&k| {
-            toks[k].tok == Tok::Ident(ident)
-                && toks.get(k + 1).is_some_and(|t| t.tok == Tok::Colon)
-                && depth.is_none_or(|d| toks[k].depth == d)
-        })
-        .nth(nth)
+/// Counts earlier occurrences of each literal within a section, in the section's order, so
+/// duplicates point at their own text.
+#[derive(Default)]
+pub(crate) struct Occurrences(BTreeMap<(&'static str, &'static str, String), usize>);
+
+impl Occurrences {
+    pub fn site(&mut self, section: &'static str, field: &'static str, literal: &str) -> Site {
+        let n = self
+            .0
+            .entry((section, field, literal.to_owned()))
+            .or_insert(0);
+        *n += 1;
+        Site::new(section, field, literal, *n - 1)
+    }
 }
 
-/// The token range of the value of a top-level field (after its colon, up to its end).
-fn section(toks: &[Token<'_>], name: &str) -> Option<std::ops::Range<usize>> {
-    let k = nth_field(toks, 0..toks.len(), name, Some(1), 0)?;
-    let start = k + 2;
-    let end = (start..toks.len())
-        .find(|&j| toks[j].depth < 1 || (toks[j].depth == 1 && toks[j].tok == Tok::Close))
-        .unwrap_or(toks.len());
-    Some(start..end)
-}
-
-/// The token range of the innermost bracketed item that holds token `k`.
-fn enclosing(toks: &[Token<'_>], k: usize) -> std::ops::Range<usize> {
-    let depth = toks[k].depth;
-    let start = (0..k)
-        .rev()
-        .find(|&j| toks[j].tok == Tok::Open && toks[j].depth == depth)
-        .unwrap_or(0);
-    let end = (k..toks.len())
-        .find(|&j| toks[j].tok == Tok::Close && toks[j].depth == depth)
-        .unwrap_or(toks.len());
-    start..end
-}
-
-/// The byte offset a site points at, or `None` when its text cannot be found.
-pub(crate) fn locate(source: &str, site: &Site) -> Option<usize> {
-    let toks = tokens(source);
-    let range = section(&toks, site.section).unwrap_or(0..toks.len());
+/// The bytes a site points at, or `None` when its text cannot be found.
+pub(crate) fn locate(ron: &RonText<'_>, source: &str, site: &Site) -> Option<Span> {
+    let toks = &ron.toks;
+    let range = ron.section(site.section).unwrap_or(0..toks.len());
     let is_anchor = |k: usize| {
-        toks[k].tok == Tok::Ident(site.field)
-            && toks.get(k + 1).is_some_and(|t| t.tok == Tok::Colon)
+        ron.is_field(k, site.field)
             && toks
                 .get(k + 2)
                 .is_some_and(|t| t.tok == Tok::Str(site.literal.as_str()))
@@ -159,8 +89,14 @@ pub(crate) fn locate(source: &str, site: &Site) -> Option<usize> {
     let mut anchors = range.clone().filter(|&k| is_anchor(k));
     let first = range.clone().find(|&k| is_anchor(k));
     let anchor = anchors.nth(site.nth).or(first)?;
-    let item = enclosing(&toks, anchor);
-    let literal_at = toks[anchor + 2].at;
+    let item = ron.enclosing(anchor);
+    let literal = toks[anchor + 2].span.clone();
+    let span_of = |k: usize| toks[k].span.clone();
+    let bytes = |range: std::ops::Range<usize>| {
+        let end = toks.get(range.end).map_or(source.len(), |t| t.span.end);
+        toks.get(range.start).map_or(0, |t| t.span.start)..end
+    };
+    // The `nth` string `text` in a token range; with `key`, only one followed by a colon.
     let str_in = |range: std::ops::Range<usize>, text: &str, nth: usize, key: bool| {
         range
             .filter(|&k| {
@@ -168,22 +104,36 @@ pub(crate) fn locate(source: &str, site: &Site) -> Option<usize> {
                     && (!key || toks.get(k + 1).is_some_and(|t| t.tok == Tok::Colon))
             })
             .nth(nth)
-            .map(|k| toks[k].at)
     };
-    let region = |idx: usize| nth_field(&toks, item.clone(), "when", None, idx);
+    let region = |idx: usize| ron.nth_field(item.clone(), "when", None, idx);
+    // A field of the item, shown by its value when that fits on one line.
+    let field_in = |from: usize, name: &str| {
+        ron.field(bytes(from..item.end), name)
+            .map(|f| f.shown(source))
+    };
     let found = match &site.detail {
         Detail::None => None,
-        Detail::Literal(text) => str_in(item.clone(), text, 0, false),
-        Detail::LiteralNth(text, nth) => str_in(item.clone(), text, *nth, false),
-        Detail::Region(idx) => region(*idx).map(|k| toks[k].at),
-        Detail::RegionLiteral(idx, text, nth) => {
-            region(*idx).and_then(|k| str_in(k..item.end, text, *nth, false))
+        Detail::Literal(text) => str_in(item.clone(), text, 0, false).map(span_of),
+        Detail::LiteralNth(text, nth) => str_in(item.clone(), text, *nth, false).map(span_of),
+        Detail::Field(name) => field_in(item.start, name),
+        Detail::Region(idx) => region(*idx).and_then(|k| field_in(k, "when")),
+        Detail::RegionLiteral(idx, text, nth) => region(*idx)
+            .and_then(|k| str_in(k..item.end, text, *nth, false))
+            .map(span_of),
+        Detail::Condition(idx, text) => region(*idx)
+            .and_then(|k| str_in(k..item.end, text, 0, false))
+            .and_then(|k| ron.item(bytes(ron.enclosing(k)), 1)),
+        Detail::Table(idx) => region(*idx).and_then(|k| field_in(k, "table")),
+        Detail::Row(idx, text, nth) => region(*idx)
+            .and_then(|k| str_in(k..item.end, text, *nth, true))
+            .map(span_of),
+        Detail::Otherwise(text) => {
+            ron.nth_field(item.clone(), "otherwise", None, 0)
+                .and_then(|k| match str_in(k..item.end, text, 0, true) {
+                    Some(row) if !text.is_empty() => Some(span_of(row)),
+                    _ => field_in(k, "otherwise"),
+                })
         }
-        Detail::Row(idx, text, nth) => {
-            region(*idx).and_then(|k| str_in(k..item.end, text, *nth, true))
-        }
-        Detail::Otherwise(text) => nth_field(&toks, item.clone(), "otherwise", None, 0)
-            .map(|k| str_in(k..item.end, text, 0, true).unwrap_or(toks[k].at)),
     };
-    Some(found.unwrap_or(literal_at))
+    Some(found.unwrap_or(literal))
 }

@@ -10,35 +10,12 @@ use qcm_algebra::{
 };
 
 use crate::error::{ModelError, ModelErrorKind};
+use crate::locate::{Detail, Occurrences, Site};
 use crate::model::{Model, Rate, Region, RelId, Relation, VarId, VarKind, Variable};
 use crate::spec::{
     ConditionSpec, DiscreteSpec, ModelSpec, RateSpec, RegionSpec, RelationSpec, StateSpec,
     TableSpec,
 };
-
-/// Where in the file a problem sits, as search hints: the loader finds, inside the top-level
-/// `section`, the `nth` occurrence of `field: "literal"`, then the detail inside that item.
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) struct Site {
-    pub section: &'static str,
-    pub field: &'static str,
-    pub literal: String,
-    pub nth: usize,
-    pub detail: Detail,
-}
-
-#[derive(Debug, Clone, PartialEq)]
-pub(crate) enum Detail {
-    None,
-    Literal(String),
-    /// The `nth` writing of a string inside the item.
-    LiteralNth(String, usize),
-    Region(usize),
-    RegionLiteral(usize, String, usize),
-    /// A truth-table row key: the `nth` writing of `"row":` after a region's `when`.
-    Row(usize, String, usize),
-    Otherwise(String),
-}
 
 pub(crate) type Problem = (ModelErrorKind, Site);
 
@@ -52,41 +29,6 @@ struct Sited<T> {
     raw: T,
     site: Site,
     instance: Option<String>,
-}
-
-fn site(section: &'static str, field: &'static str, literal: &str, nth: usize) -> Site {
-    Site {
-        section,
-        field,
-        literal: literal.to_owned(),
-        nth,
-        detail: Detail::None,
-    }
-}
-
-impl Site {
-    fn with(&self, detail: Detail) -> Site {
-        Site {
-            detail,
-            ..self.clone()
-        }
-    }
-}
-
-/// Counts earlier occurrences of each literal within a section, in the section's order, so
-/// duplicates point at their own text.
-#[derive(Default)]
-struct Occurrences(BTreeMap<(&'static str, &'static str, String), usize>);
-
-impl Occurrences {
-    fn site(&mut self, section: &'static str, field: &'static str, literal: &str) -> Site {
-        let n = self
-            .0
-            .entry((section, field, literal.to_owned()))
-            .or_insert(0);
-        *n += 1;
-        site(section, field, literal, *n - 1)
-    }
 }
 
 pub(crate) fn validate(spec: &ModelSpec) -> Result<Model, Vec<Problem>> {
@@ -271,7 +213,7 @@ fn expand(
                         template: template.name.clone(),
                         param: param.clone(),
                     },
-                    inst_site.clone(),
+                    inst_site.with(Detail::Field("args")),
                 ));
                 ok = false;
             }
@@ -448,7 +390,7 @@ impl Builder {
                         name: spec.name.clone(),
                         reason: e.to_string(),
                     },
-                    s.site.clone(),
+                    s.site.with(Detail::Field("min")),
                 ));
                 Interval::ALL
             }
@@ -582,7 +524,7 @@ impl Builder {
                     n_parents: spec.parents.len(),
                     max: TruthTable::MAX_PARENTS,
                 },
-                r.site.clone(),
+                r.site.with(Detail::Field("parents")),
             ));
             parents = None;
         }
@@ -611,7 +553,7 @@ impl Builder {
                             name: ctx.clone(),
                             relation: name.clone(),
                         },
-                        region_site.clone(),
+                        r.site.with(Detail::RegionLiteral(idx, raw_ctx.clone(), 0)),
                     ));
                     continue;
                 }
@@ -624,7 +566,7 @@ impl Builder {
                                     name: ctx.clone(),
                                     reason: e.to_string(),
                                 },
-                                region_site.clone(),
+                                r.site.with(Detail::Condition(idx, raw_ctx.clone())),
                             ));
                             continue;
                         }
@@ -659,7 +601,7 @@ impl Builder {
             if let Some(parents) = &parents {
                 let table = self.table(&reg.table, parents, &name, |row| {
                     r.site.with(
-                        row.map_or(Detail::Region(idx), |(row, nth)| Detail::Row(idx, row, nth)),
+                        row.map_or(Detail::Table(idx), |(row, nth)| Detail::Row(idx, row, nth)),
                     )
                 });
                 let rates = self.rates(&reg.rates, parents.len(), &name, &region_site);

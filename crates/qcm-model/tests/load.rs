@@ -4,7 +4,8 @@
 use std::path::Path;
 
 /// Loads a model file and renders the outcome: the variables and relations on success, every
-/// error (file:line:col: message) on failure.
+/// error on failure: its `file:line:col: message` line and the line of the file with carets
+/// under what it is about.
 fn check(path: &Path) -> String {
     let display = path
         .strip_prefix(env!("CARGO_MANIFEST_DIR"))
@@ -16,7 +17,7 @@ fn check(path: &Path) -> String {
             model.variables().len(),
             model.relations().len()
         ),
-        Err(errors) => errors.to_string(),
+        Err(errors) => errors.render(qcm_model::source::Style::Plain),
     }
 }
 
