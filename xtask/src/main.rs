@@ -234,8 +234,19 @@ fn say(text: &str) {
     let _ = std::io::stdout().lock().write_all(text.as_bytes());
 }
 
+/// Prints bad input: a scenario's, model's or trace's error with the line it is about and
+/// carets under the place (coloured only on a terminal), anything else as its chain.
 fn bad(e: anyhow::Error) -> ExitCode {
-    eprintln!("error: {e:#}");
+    use std::io::IsTerminal;
+    let style = match std::io::stderr().is_terminal() {
+        true => qcm_scenario::Style::Terminal,
+        false => qcm_scenario::Style::Plain,
+    };
+    let outermost = e.chain().next();
+    match outermost.and_then(|e| e.downcast_ref::<qcm_scenario::ScenarioError>()) {
+        Some(scenario) => eprintln!("error: {}", scenario.render(style)),
+        None => eprintln!("error: {e:#}"),
+    }
     ExitCode::from(2)
 }
 

@@ -7,7 +7,7 @@ use crate::locate::locate;
 use crate::model::Model;
 use crate::source::{Location, RonText};
 use crate::spec::ModelSpec;
-use crate::validate::{into_errors, validate};
+use crate::validate::{declaration_site, into_errors, validate};
 
 impl Model {
     /// Validates a model written in code; errors carry no location.
@@ -82,4 +82,15 @@ pub fn load_file(path: impl AsRef<Path>) -> Result<Model, ModelErrors> {
         }])
     })?;
     load_str(&source, path)
+}
+
+/// Where a model's text declares the variable `name` (an action, state or discrete variable; a
+/// change `d_x` is declared with `x`; a name a template makes, in the template), for errors
+/// about a variable that another file finds wrong; `None` when the text does not parse or does
+/// not declare it.
+pub fn locate_declaration(source: &str, file: &Path, name: &str) -> Option<Location> {
+    let spec = parse_spec(source, file).ok()?;
+    let site = declaration_site(&spec, name)?;
+    let ron = RonText::new(source);
+    locate(&ron, source, &site).map(|span| Location::new(file, source, span))
 }

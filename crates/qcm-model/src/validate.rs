@@ -115,6 +115,31 @@ pub(crate) fn validate(spec: &ModelSpec) -> Result<Model, Vec<Problem>> {
     })
 }
 
+/// The site where variable `name` is declared: its action, state or discrete variable (a change
+/// `d_x` is declared with `x`; a name a template makes, in the template).
+pub(crate) fn declaration_site(spec: &ModelSpec, name: &str) -> Option<Site> {
+    let mut occ = Occurrences::default();
+    let (states, discretes, _) = expand(spec, &mut occ, &mut Vec::new());
+    let actions: Vec<(String, Site)> = spec
+        .actions
+        .iter()
+        .map(|a| (a.name.clone(), occ.site("actions", "name", &a.name)))
+        .collect();
+    let declared = states
+        .iter()
+        .map(|s| (s.item.name.clone(), s.site.clone()))
+        .chain(
+            discretes
+                .iter()
+                .map(|d| (d.item.name.clone(), d.site.clone())),
+        )
+        .chain(actions);
+    let (exact, change): (Vec<_>, Vec<_>) = declared
+        .filter(|(n, _)| n == name || name.strip_prefix("d_") == Some(n.as_str()))
+        .partition(|(n, _)| n == name);
+    exact.into_iter().chain(change).next().map(|(_, site)| site)
+}
+
 impl Variable {
     fn new(name: &str, kind: VarKind, domain: Domain) -> Variable {
         Variable {

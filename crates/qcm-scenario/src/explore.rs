@@ -277,11 +277,15 @@ fn random_start(scenario: &Scenario, rng: &mut ChaCha8Rng) -> Result<World, Scen
         }
     }
     // The scenario's own layout is valid (it was checked when loaded) unless the world is not.
-    World::new(params, spec.layout).map_err(|source| ScenarioError::World {
-        file: scenario.file.path.clone(),
-        line: 1,
-        column: 1,
-        reason: last_error.unwrap_or(source),
+    World::new(params, spec.layout).map_err(|source| {
+        let reason = last_error.unwrap_or(source);
+        ScenarioError::World {
+            at: scenario
+                .file
+                .locate(crate::run::sim_error_field(&reason))
+                .into(),
+            reason,
+        }
     })
 }
 

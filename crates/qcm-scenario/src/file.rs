@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 
 use qcm_drive::Persistence;
-use qcm_model::line_col;
+use qcm_model::source::{Location, RonText, Span};
 use qcm_sim::{Layout, WorldParams};
 use qcm_tank::{TankParams, TankSetup};
 use serde::{Deserialize, Serialize};
@@ -190,9 +190,7 @@ impl ScenarioFile {
             options
                 .from_str::<ScenarioSpec>(&source)
                 .map_err(|e| ScenarioError::Syntax {
-                    file: path.clone(),
-                    line: e.span.start.line,
-                    column: e.span.start.col,
+                    at: Location::of_ron_error(&path, &source, &e).into(),
                     message: e.code.to_string(),
                 })?;
         let file = ScenarioFile { path, source, spec };
@@ -204,7 +202,11 @@ impl ScenarioFile {
         } else {
             None
         };
-        match (other_world, file.field_at("layout").is_some()) {
+        let written = |field: &str| {
+            let ron = RonText::new(&file.source);
+            ron.field(ron.all(), field).is_some()
+        };
+        match (other_world, written("layout")) {
             _ if file.spec.tank.is_some() && file.spec.process.is_some() => {
                 return Err(misfit(
                     "process",
@@ -225,7 +227,7 @@ impl ScenarioFile {
                     ),
                 ));
             }
-            (Some(kind), false) if file.field_at("world").is_some() => {
+            (Some(kind), false) if written("world") => {
                 return Err(misfit(
                     "world",
                     &format!("a scenario with a `{kind}` has no `world` (that is the robot's)"),
@@ -244,46 +246,74 @@ impl ScenarioFile {
             .join(&self.spec.model)
     }
 
-    /// Line and column (1-based) of the first `"text"` in the file, for errors about a name.
-    pub fn position_of(&self, text: &str) -> (usize, usize) {
-        line_col(
-            &self.source,
-            self.source.find(&format!("\"{text}\"")).unwrap_or(0),
-        )
+    /// Where the field at `path` is written (`"control.anti_orbit_deg"`, `"goal"`): its value
+    /// when that fits on one line, else its name. Each part of the path is looked for inside the
+    /// value of the one before, at any depth, in file order; a field that is not written (a
+    /// default) is shown by the nearest part of its path that is, or by the file's opening
+    /// bracket.
+    pub fn locate(&self, path: &str) -> Location {
+        let ron = RonText::new(&self.source);
+        let span = self.field_span(&ron, path).unwrap_or_else(|| ron.start());
+        self.location(span)
     }
 
-    /// An error about the value of `field`, at the field's position.
-    pub(crate) fn invalid(&self, field: &str, message: &str) -> ScenarioError {
-        let (line, column) = self.position_of_field(field);
+    /// Where the string `"text"` is written inside the field at `path`, or the field when it is
+    /// not (a name given by default).
+    pub fn locate_string(&self, path: &str, text: &str) -> Location {
+        let ron = RonText::new(&self.source);
+        let within = self
+            .field(&ron, path)
+            .map_or_else(|| ron.all(), |f| f.value);
+        match ron.string(within, text) {
+            Some(span) => self.location(span),
+            None => self.locate(path),
+        }
+    }
+
+    /// Where `field` of the goal state `goal_idx` (from 0) is written: its value (the name of
+    /// the variable for `var`), or the goal state when the field is not written.
+    pub fn locate_goal(&self, goal_idx: usize, field: &str) -> Location {
+        let ron = RonText::new(&self.source);
+        let item = self
+            .field(&ron, "goal")
+            .and_then(|goal| ron.item(goal.value, goal_idx));
+        let Some(item) = item else {
+            return self.locate("goal");
+        };
+        let span = ron
+            .field(item.clone(), field)
+            .map_or(item, |f| f.shown(&self.source));
+        self.location(span)
+    }
+
+    /// An error about the value of the field at `path`, at the field's position.
+    pub(crate) fn invalid(&self, path: &str, message: &str) -> ScenarioError {
         ScenarioError::Invalid {
-            file: self.path.clone(),
-            line,
-            column,
+            at: self.locate(path).into(),
             message: message.to_owned(),
         }
     }
 
-    /// Line and column (1-based) of the first `field:` in the file, for errors about a value.
-    pub fn position_of_field(&self, field: &str) -> (usize, usize) {
-        self.field_at(field).unwrap_or((1, 1))
+    fn location(&self, span: Span) -> Location {
+        Location::new(&self.path, &self.source, span)
     }
 
-    /// Line and column (1-based) of the first `field:` in the file, if it is written.
-    fn field_at(&self, field: &str) -> Option<(usize, usize)> {
-        let mut from = 0;
-        while let Some(pos) = self.source[from..].find(field) {
-            let at = from + pos;
-            let starts_word =
-                !self.source[..at].ends_with(|c: char| c.is_alphanumeric() || c == '_');
-            if starts_word
-                && self.source[at + field.len()..]
-                    .trim_start()
-                    .starts_with(':')
-            {
-                return Some(line_col(&self.source, at));
-            }
-            from = at + field.len();
-        }
-        None
+    /// The field at `path`, if every part of it is written.
+    fn field(&self, ron: &RonText<'_>, path: &str) -> Option<qcm_model::source::Field> {
+        path.split('.')
+            .try_fold(None, |within: Option<qcm_model::source::Field>, part| {
+                let span = within.map_or_else(|| ron.all(), |f| f.value);
+                ron.field(span, part).map(Some)
+            })
+            .flatten()
+    }
+
+    /// What to show for the field at `path`: the field, or the nearest written part of its path.
+    fn field_span(&self, ron: &RonText<'_>, path: &str) -> Option<Span> {
+        let parts: Vec<&str> = path.split('.').collect();
+        (1..=parts.len())
+            .rev()
+            .find_map(|n| self.field(ron, &parts[..n].join(".")))
+            .map(|f| f.shown(&self.source))
     }
 }

@@ -33,7 +33,7 @@ pub use curve::{
     curve_summary, curve_svg, curve_table, learning_curve, policy_name, same_chain,
     steps_to_working,
 };
-pub use error::ScenarioError;
+pub use error::{ScenarioError, Style};
 pub use explore::{Exploration, ExploreOptions, Policy, explore, schema_of};
 pub use file::{ControlSpec, GoalSpec, ScenarioFile, ScenarioSpec, TankSpec};
 pub use layouts::{

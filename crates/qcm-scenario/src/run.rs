@@ -14,7 +14,6 @@ use serde::Serialize;
 use crate::error::ScenarioError;
 use crate::file::{GoalSpec, ProcessSpec, ScenarioFile, TankSpec};
 use crate::robot::RobotWorld;
-use qcm_model::line_col;
 use qcm_process::ProcessWorld;
 
 /// A scenario ready to run: its file, its validated model and goal.
@@ -40,16 +39,12 @@ impl Scenario {
     pub fn load(path: impl AsRef<Path>) -> Result<Scenario, ScenarioError> {
         let file = ScenarioFile::read(path)?;
         let model_path = file.model_path();
-        let model_source = std::fs::read_to_string(&model_path).map_err(|e| {
-            let (line, column) = file.position_of(&file.spec.model);
-            ScenarioError::ModelFile {
-                file: file.path.clone(),
-                line,
-                column,
+        let model_source =
+            std::fs::read_to_string(&model_path).map_err(|e| ScenarioError::ModelFile {
+                at: file.locate_string("model", &file.spec.model).into(),
                 model: model_path.clone(),
                 message: e.to_string(),
-            }
-        })?;
+            })?;
         let model = qcm_model::load_str(&model_source, &model_path)?;
         let model_spec = qcm_model::parse_spec(&model_source, &model_path)?;
         Scenario::bind(file, model_path, &model_source, model, model_spec)
@@ -79,7 +74,6 @@ impl Scenario {
         model_spec: qcm_model::spec::ModelSpec,
     ) -> Result<Scenario, ScenarioError> {
         let spec = &file.spec;
-        let at = |text: &str| file.position_of(text);
         let invalid_field = |field: &str, message: &str| file.invalid(field, message);
         if spec.max_steps == 0 {
             return Err(invalid_field("max_steps", "max_steps must be at least 1"));
@@ -104,15 +98,10 @@ impl Scenario {
             ));
         }
         let mut goal = Vec::new();
-        for g in &spec.goal {
-            let invalid = |var: &str, reason: String| {
-                let (line, column) = at(var);
-                ScenarioError::Invalid {
-                    file: file.path.clone(),
-                    line,
-                    column,
-                    message: format!("goal on `{var}`: {reason}"),
-                }
+        for (goal_idx, g) in spec.goal.iter().enumerate() {
+            let invalid = |field: &str, reason: String| ScenarioError::Invalid {
+                at: file.locate_goal(goal_idx, field).into(),
+                message: format!("goal on `{}`: {reason}", g.var()),
             };
             let target = match g {
                 GoalSpec::ApproxGoal {
@@ -121,21 +110,24 @@ impl Scenario {
                     value: *target,
                     tolerance: *tolerance,
                 },
-                GoalSpec::RangedGoal { min, max, var } => Target::Range(
-                    Interval::new(*min, *max).map_err(|e| invalid(var, e.to_string()))?,
+                GoalSpec::RangedGoal { min, max, .. } => Target::Range(
+                    Interval::new(*min, *max).map_err(|e| invalid("min", e.to_string()))?,
                 ),
-                GoalSpec::DesiredSignGoal { sign, var } => Target::Sign(
+                GoalSpec::DesiredSignGoal { sign, .. } => Target::Sign(
                     sign.parse::<Sign>()
-                        .map_err(|e| invalid(var, e.to_string()))?,
+                        .map_err(|e| invalid("sign", e.to_string()))?,
                 ),
             };
-            let subgoal = Subgoal::new(&model, g.var(), target).map_err(|source| {
-                let (line, column) = at(g.var());
+            let subgoal = Subgoal::new(&model, g.var(), target).map_err(|reason| {
+                // The literal the problem is about: the target's value, or the name.
+                let field = match &reason {
+                    qcm_plan::GoalError::NotFinite { what, .. } => what.as_str(),
+                    qcm_plan::GoalError::BadTolerance { .. } => "tolerance",
+                    _ => "var",
+                };
                 ScenarioError::Goal {
-                    file: file.path.clone(),
-                    line,
-                    column,
-                    reason: source,
+                    at: file.locate_goal(goal_idx, field).into(),
+                    reason,
                 }
             })?;
             goal.push(subgoal);
@@ -153,14 +145,11 @@ impl Scenario {
         let action = model
             .id(&action_name)
             .filter(|id| model.actions().any(|a| a == *id))
-            .ok_or_else(|| {
-                let (line, column) = at(&spec.control.action);
-                ScenarioError::UnknownAction {
-                    file: file.path.clone(),
-                    line,
-                    column,
-                    name: spec.control.action.clone(),
-                }
+            .ok_or_else(|| ScenarioError::UnknownAction {
+                at: file
+                    .locate_string("control.action", &spec.control.action)
+                    .into(),
+                name: spec.control.action.clone(),
             })?;
         // A process names its observations only once it runs: they are bound then.
         let observed: &[&str] = match spec.tank {
@@ -172,16 +161,9 @@ impl Scenario {
             .map(|id| model.name(id))
             .find(|n| spec.process.is_none() && !observed.contains(n))
         {
-            // A name made by a template is not in the text: point at the instance's argument instead.
-            let offset = std::iter::once(name)
-                .chain(name.rsplit('_'))
-                .find_map(|part| model_source.find(&format!("\"{part}\"")))
-                .unwrap_or(0);
-            let (line, column) = line_col(model_source, offset);
             return Err(ScenarioError::Unobserved {
-                file: model_path.clone(),
-                line,
-                column,
+                at: qcm_model::locate_declaration(model_source, &model_path, name).map(Box::new),
+                model: model_path.clone(),
                 name: name.to_owned(),
                 observed: observed.join(", "),
             });
@@ -316,18 +298,9 @@ pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
     let spec = &scenario.file.spec;
     let model = &scenario.model;
     let world = World::new(spec.world, spec.layout).map_err(|source| {
-        let field = sim_error_field(&source);
-        // `arena_m.x` is found at `arena_m`; a fault's name (`faults.slip`) is unique on its own.
-        let at = match field.split_once('.') {
-            Some(("faults", leaf)) => leaf,
-            Some((head, _)) => head,
-            None => field,
-        };
-        let (line, column) = scenario.file.position_of_field(at);
+        // `arena_m.x` is shown at `arena_m`, the nearest part of the path that is a field.
         ScenarioError::World {
-            file: scenario.file.path.clone(),
-            line,
-            column,
+            at: scenario.file.locate(sim_error_field(&source)).into(),
             reason: source,
         }
     })?;
@@ -441,7 +414,7 @@ fn run_other<W: qcm_world::World>(
 }
 
 /// The scenario field a simulator error is about, to point at it.
-fn sim_error_field(error: &SimError) -> &'static str {
+pub(crate) fn sim_error_field(error: &SimError) -> &'static str {
     match error {
         SimError::NotPositive { field, .. }
         | SimError::NotFinite { field, .. }

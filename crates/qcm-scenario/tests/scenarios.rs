@@ -253,7 +253,7 @@ fn broken_scenarios_name_file_and_position() {
         let error = match qcm_scenario::Scenario::load(relative).and_then(|s| qcm_scenario::run(&s))
         {
             Ok(_) => panic!("{} ran", path.display()),
-            Err(e) => e.to_string(),
+            Err(e) => e.render(qcm_model::source::Style::Plain),
         };
         insta::with_settings!({ omit_expression => true }, {
             insta::assert_snapshot!(error);
