@@ -7,6 +7,8 @@
 //!
 //! - [`Sign`] and [`SignSet`]: the three signs, and sets of them for ambiguity (`?` is any sign),
 //!   with qualitative negation, addition and multiplication.
+//! - [`SignTuples`]: tuples of signs numbered in base 3, the one numbering of a table's rows and
+//!   a trace's action tuples.
 //! - [`TruthTable`]: a ternary truth table from the signs of any number of parents to a sign set,
 //!   with evaluation and inversion (every parent sign tuple that yields a desired sign).
 //! - [`Interval`] and landmarks: closed ranges of a continuous variable, bounded by landmark values.
@@ -25,16 +27,17 @@
 //! assert_eq!(Sign::Plus + Sign::Minus, SignSet::ANY);
 //! ```
 
+mod partition;
 mod region;
 mod sign;
 mod table;
+mod tuple;
 
-pub use region::{
-    CellValue, Condition, Domain, Interval, OperatingRegion, PartitionProblem, cell_point,
-    check_partition,
-};
+pub use partition::{CellValue, Domain, PartitionProblem, cell_point, check_partition};
+pub use region::{Condition, Interval, OperatingRegion};
 pub use sign::{ParseSignError, Sign, SignSet};
 pub use table::TruthTable;
+pub use tuple::SignTuples;
 
 /// What can go wrong when building algebra values from data.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]

@@ -1,6 +1,6 @@
 //! Ternary truth tables: the qualitative function from the signs of a variable's parents to its sign.
 
-use crate::{AlgebraError, Sign, SignSet};
+use crate::{AlgebraError, Sign, SignSet, SignTuples};
 
 /// A qualitative function `Q(v) = QF(Q(Pa(v)))` as a ternary truth table.
 ///
@@ -11,7 +11,7 @@ use crate::{AlgebraError, Sign, SignSet};
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct TruthTable {
     n_parents: usize,
-    /// One entry per parent sign tuple, indexed in base 3 with `-` = 0, `0` = 1, `+` = 2 and the first parent most significant.
+    /// One entry per parent sign tuple, numbered as [`SignTuples`] numbers them.
     rows: Vec<Option<SignSet>>,
 }
 
@@ -27,10 +27,9 @@ impl TruthTable {
                 max: TruthTable::MAX_PARENTS,
             });
         }
-        let n_rows = 3usize.pow(n_parents as u32);
         Ok(TruthTable {
             n_parents,
-            rows: vec![None; n_rows],
+            rows: vec![None; SignTuples::new(n_parents).count()],
         })
     }
 
@@ -43,22 +42,11 @@ impl TruthTable {
     }
 
     fn index(&self, row: &[Sign]) -> Option<usize> {
-        if row.len() != self.n_parents {
-            return None;
-        }
-        Some(
-            row.iter()
-                .fold(0, |idx, s| idx * 3 + (s.value() + 1) as usize),
-        )
+        SignTuples::new(self.n_parents).index(row)
     }
 
-    fn row_at(&self, mut idx: usize) -> Vec<Sign> {
-        let mut row = vec![Sign::Zero; self.n_parents];
-        for slot in row.iter_mut().rev() {
-            *slot = Sign::ALL[idx % 3];
-            idx /= 3;
-        }
-        row
+    fn row_at(&self, idx: usize) -> Vec<Sign> {
+        SignTuples::new(self.n_parents).tuple(idx)
     }
 
     /// Gives the output of one row; a row may be given only once.

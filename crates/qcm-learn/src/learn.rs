@@ -262,20 +262,13 @@ fn action_matters(
     noise: f64,
     events: bool,
 ) -> bool {
-    let n_actions = data.actions.len();
-    let stride = 3u32.pow((n_actions - 1 - a) as u32);
+    let tuples = data.tuples();
     leaves.iter().any(|leaf| {
-        (0..data.n_tuples() as u32).any(|t| {
-            let digit = (t / stride) % 3;
-            let outputs: Vec<Option<SignSet>> = (0..3u32)
-                .filter(|d| domain.contains(Sign::ALL[*d as usize]))
-                .map(|d| {
-                    read_row(
-                        &leaf.visits[(t - digit * stride + d * stride) as usize],
-                        noise,
-                        events,
-                    )
-                })
+        (0..tuples.count()).any(|t| {
+            let outputs: Vec<Option<SignSet>> = Sign::ALL
+                .into_iter()
+                .filter(|s| domain.contains(*s))
+                .map(|s| read_row(&leaf.visits[tuples.with_sign(t, a, s)], noise, events))
                 .collect();
             let seen: Vec<SignSet> = outputs.iter().flatten().copied().collect();
             seen.windows(2).any(|w| w[0] != w[1])

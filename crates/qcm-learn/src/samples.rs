@@ -1,7 +1,7 @@
 //! From a trace to samples: the context at each step, the actions taken, and the sign of the
 //! change of every observed variable to the next step.
 
-use qcm_algebra::Sign;
+use qcm_algebra::{Sign, SignTuples};
 use qcm_model::{Model, VarId, VarKind, wrap_deg};
 
 use crate::LearnError;
@@ -54,17 +54,17 @@ impl Samples {
 
     /// Number of distinct action tuples (3 to the number of actions).
     pub fn n_tuples(&self) -> usize {
-        3usize.pow(self.actions.len() as u32)
+        self.tuples().count()
+    }
+
+    /// The action tuples, numbered as [`Samples::tuple`] holds them.
+    pub fn tuples(&self) -> SignTuples {
+        SignTuples::new(self.actions.len())
     }
 
     /// The signs of a tuple index.
-    pub fn tuple_signs(&self, mut tuple: u32) -> Vec<Sign> {
-        let mut signs = vec![Sign::Zero; self.actions.len()];
-        for slot in signs.iter_mut().rev() {
-            *slot = Sign::ALL[(tuple % 3) as usize];
-            tuple /= 3;
-        }
-        signs
+    pub fn tuple_signs(&self, tuple: u32) -> Vec<Sign> {
+        self.tuples().tuple(tuple as usize)
     }
 }
 
@@ -108,10 +108,8 @@ pub fn samples(model: &Model, trace: &Trace, deadband: f64) -> Result<Samples, L
         let first = out.tuple.len();
         for pair in episode.windows(2) {
             let (now, next) = (&pair[0], &pair[1]);
-            let tuple = act_cols.iter().fold(0u32, |acc, &c| {
-                acc * 3 + (Sign::of(now[c]).value() + 1) as u32
-            });
-            out.tuple.push(tuple);
+            let tuple = SignTuples::number(act_cols.iter().map(|&c| Sign::of(now[c])));
+            out.tuple.push(tuple as u32);
             for (j, (&c, &id)) in obs_cols.iter().zip(&out.observed).enumerate() {
                 let var = model.var(id);
                 let mut delta = next[c] - now[c];

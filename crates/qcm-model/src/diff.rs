@@ -3,7 +3,7 @@
 
 use std::fmt;
 
-use qcm_algebra::{Condition, Domain, Sign};
+use qcm_algebra::{Condition, Domain, Sign, SignTuples};
 
 use crate::model::{Model, Relation, VarId};
 
@@ -232,7 +232,6 @@ fn compare_rows(a: &Model, ra: &Relation, b: &Model, rb: &Relation, d: &mut Mode
             parents.push(p);
         }
     }
-    let n_rows = 3usize.pow(parents.len() as u32);
     let mut disagreements = 0;
     for cell in 0..n_cells {
         let mut rest = cell;
@@ -257,10 +256,7 @@ fn compare_rows(a: &Model, ra: &Relation, b: &Model, rb: &Relation, d: &mut Mode
         let (Some(ta), Some(tb)) = (ra.table(ga), rb.table(gb)) else {
             continue;
         };
-        for row in 0..n_rows {
-            let signs: Vec<Sign> = (0..parents.len())
-                .map(|i| Sign::ALL[(row / 3usize.pow((parents.len() - 1 - i) as u32)) % 3])
-                .collect();
+        for signs in SignTuples::new(parents.len()).iter() {
             let pick = |ps: &[&str]| {
                 ps.iter()
                     .map(|p| signs[parents.iter().position(|q| q == p).unwrap_or(0)])
