@@ -88,7 +88,7 @@ fn every_sign_set_through_every_operation() {
     for &a in &sets {
         // A set is the union of its members; negation flips each member.
         assert_eq!(a.iter().count(), a.len());
-        assert_eq!(a.is_empty(), a.len() == 0);
+        assert_eq!(a.is_empty(), a.iter().next().is_none());
         assert_eq!(-a, a.iter().map(|s| -s).collect::<SignSet>());
         assert_eq!(-(-a), a);
         assert_eq!(a.single().is_some(), a.len() == 1);
