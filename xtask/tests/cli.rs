@@ -89,7 +89,7 @@ fn spent_step_budget_exits_1() {
 }
 
 #[test]
-fn bad_input_exits_2_with_file_and_position() {
+fn bad_input_exits_2_with_file_position_and_line() {
     let out = xtask(&[
         "run",
         "crates/qcm-scenario/tests/bad/unknown_goal_variable.ron",
@@ -98,6 +98,13 @@ fn bad_input_exits_2_with_file_and_position() {
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         stderr.contains("unknown_goal_variable.ron:4:28:"),
+        "{stderr}"
+    );
+    // The line itself follows, with carets under the name, and no colour in a pipe.
+    assert!(
+        stderr.contains("4 |     goal: [ApproxGoal(var: \"dist_obj_gren\"")
+            && stderr.contains("  |                            ^^^^^^^^^^^^^^^")
+            && !stderr.contains('\u{1b}'),
         "{stderr}"
     );
     let missing = xtask(&["run", "scenarios/does_not_exist.ron"]);
