@@ -3,7 +3,9 @@
 //!
 //! This crate sits between the algebra and the crates that produce models (learners) or consume
 //! them (planners). It loads models from RON files and validates them, reporting every problem with
-//! the file, line and column; it exports the causal graph as Graphviz DOT.
+//! the file, line and column, and the line itself with carets under the problem
+//! ([`ModelErrors::render`]; [`source`] is the locator and renderer, which the scenario loader
+//! uses too); it exports the causal graph as Graphviz DOT.
 //! It deliberately knows nothing of robots, simulators or planning: a model is data.
 //!
 //! Every state variable `x` and discrete variable `x` has an implicit change variable `d_x`. A
