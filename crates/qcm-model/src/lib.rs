@@ -54,5 +54,4 @@ pub use load::{load_file, load_str, locate_declaration, parse_spec};
 pub use model::{
     Model, Rate, Region, RegionIdx, RelId, Relation, VarId, VarKind, Variable, wrap_deg,
 };
-pub use source::line_col;
 pub use validate::UNKNOWN;

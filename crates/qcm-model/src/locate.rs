@@ -34,6 +34,9 @@ pub(crate) enum Detail {
     Condition(usize, String),
     /// The table of a region.
     Table(usize),
+    /// An entry `"key": value` of a map field of a region (`rates`, `seen`), or the field when
+    /// the key is not written as such (a template's placeholder).
+    RegionKey(usize, &'static str, String),
     /// A truth-table row key: the `nth` writing of `"row":` after a region's `when`.
     Row(usize, String, usize),
     /// A row key of the `otherwise` table, or the table itself when the key is empty.
@@ -124,6 +127,15 @@ pub(crate) fn locate(ron: &RonText<'_>, source: &str, site: &Site) -> Option<Spa
             .and_then(|k| str_in(k..item.end, text, 0, false))
             .and_then(|k| ron.item(bytes(ron.enclosing(k)), 1)),
         Detail::Table(idx) => region(*idx).and_then(|k| field_in(k, "table")),
+        Detail::RegionKey(idx, name, key) => region(*idx).and_then(|k| {
+            let field = ron.field(bytes(k..item.end), name)?;
+            let key_at = ron.tokens_in(&field.value).find(|&j| {
+                toks[j].tok == Tok::Str(key) && toks.get(j + 1).is_some_and(|t| t.tok == Tok::Colon)
+            });
+            // The entry `"key": value`, on one line.
+            let entry = key_at.map(|j| toks[j].span.start..toks[ron.value_end(j + 2)].span.end);
+            Some(entry.unwrap_or_else(|| field.shown(source)))
+        }),
         Detail::Row(idx, text, nth) => region(*idx)
             .and_then(|k| str_in(k..item.end, text, *nth, true))
             .map(span_of),

@@ -324,7 +324,7 @@ impl<'s> RonText<'s> {
 
     /// The last token of the value that starts at token `k`: a bracketed group, a name
     /// followed by one (`Some(..)`, `ApproxGoal(..)`), or one token.
-    fn value_end(&self, k: usize) -> usize {
+    pub(crate) fn value_end(&self, k: usize) -> usize {
         let Some(first) = self.toks.get(k) else {
             return k.saturating_sub(1);
         };

@@ -128,15 +128,18 @@ impl Builder {
         parents: Option<&[VarId]>,
     ) -> Option<Region> {
         let name = &r.item.target;
-        let region_site = r.site.with(Detail::Region(idx));
         let conditions = self.conditions(r, idx, reg);
-        let seen = self.seen(reg, name, &region_site);
+        let seen = self.seen(reg, name, |var| {
+            r.site.with(Detail::RegionKey(idx, "seen", var.to_owned()))
+        });
         let parents = parents?;
         let table = self.table(&reg.table, parents, name, |row| {
             r.site
                 .with(row.map_or(Detail::Table(idx), |(row, nth)| Detail::Row(idx, row, nth)))
         });
-        let rates = self.rates(&reg.rates, parents.len(), name, &region_site);
+        let rates = self.rates(&reg.rates, parents.len(), name, |row| {
+            r.site.with(Detail::RegionKey(idx, "rates", row.to_owned()))
+        });
         Some(Region {
             when: OperatingRegion { conditions },
             table,
@@ -203,10 +206,17 @@ impl Builder {
         conditions
     }
 
-    /// The ranges the samples of a region covered, each on a known variable and valid.
-    fn seen(&mut self, reg: &RegionSpec, relation: &str, site: &Site) -> Vec<(VarId, Interval)> {
+    /// The ranges the samples of a region covered, each on a known variable and valid;
+    /// `site_of(var)` is where the range of `var` is written.
+    fn seen(
+        &mut self,
+        reg: &RegionSpec,
+        relation: &str,
+        site_of: impl Fn(&str) -> Site,
+    ) -> Vec<(VarId, Interval)> {
         let mut seen = Vec::new();
         for (var, (min, max)) in &reg.seen {
+            let site = site_of(var);
             let Some(id) = self.lookup(
                 var,
                 format!("a variable seen in a region of {relation}"),
@@ -221,20 +231,21 @@ impl Builder {
                         name: var.clone(),
                         reason: e.to_string(),
                     },
-                    site.clone(),
+                    site,
                 )),
             }
         }
         seen
     }
 
-    /// Reads a region's rates: each key a row of `n_parents` signs, each rate finite and >= 0.
+    /// Reads a region's rates: each key a row of `n_parents` signs, each rate finite and >= 0;
+    /// `site_of(row)` is where the rate of `row` is written.
     fn rates(
         &mut self,
         spec: &BTreeMap<String, RateSpec>,
         n_parents: usize,
         relation: &str,
-        site: &Site,
+        site_of: impl Fn(&str) -> Site,
     ) -> Vec<(Vec<Sign>, Rate)> {
         let mut rates = Vec::new();
         for (row_text, rate) in spec {
@@ -255,7 +266,7 @@ impl Builder {
                         relation: relation.to_owned(),
                         row: row_text.clone(),
                     },
-                    site.clone(),
+                    site_of(row_text),
                 )),
             }
         }
