@@ -405,8 +405,25 @@ fn a_sensed_reading_is_read_by_name_and_filled_from_a_fallback() {
     }
     let truth = world.observe();
     let sensed = world.sense();
-    let names: Vec<&str> = sensed.iter().map(|(name, _)| name).collect();
-    assert_eq!(names, Observation::NAMES);
+    // Each name read against the truth's field of that name, written out, not zipped.
+    let fields = [
+        ("dist_red", truth.dist_red),
+        ("or_red", truth.or_red),
+        ("dist_obj", truth.dist_obj),
+        ("or_obj", truth.or_obj),
+        ("dist_green", truth.dist_green),
+        ("or_green", truth.or_green),
+        ("dist_obj_green", truth.dist_obj_green),
+        ("holding", truth.holding),
+        ("red_pressed", truth.red_pressed),
+        ("wall_there", truth.wall_there),
+        ("bumper", truth.bumper),
+    ];
+    for (name, field) in fields {
+        let value = sensed.get(name);
+        assert!(value.is_none() || value == Some(field), "{name}");
+    }
+    assert!(fields.iter().any(|(name, _)| sensed.get(name).is_none()));
     for (name, value) in sensed.iter() {
         assert_eq!(sensed.get(name), value);
         assert!(value.is_none() || value == truth.get(name));

@@ -357,9 +357,42 @@ fn same_commands_give_bit_identical_observations() {
 
 #[test]
 fn observation_names_are_fixed_and_looked_up_by_name() {
+    // Every field a value of its own, so a name paired with another field's value shows.
+    let distinct = Observation {
+        dist_red: 1.0,
+        or_red: 2.0,
+        dist_obj: 3.0,
+        or_obj: 4.0,
+        dist_green: 5.0,
+        or_green: 6.0,
+        dist_obj_green: 7.0,
+        holding: 8.0,
+        red_pressed: 9.0,
+        wall_there: 10.0,
+        bumper: 11.0,
+    };
+    let expected = [
+        ("dist_red", 1.0),
+        ("or_red", 2.0),
+        ("dist_obj", 3.0),
+        ("or_obj", 4.0),
+        ("dist_green", 5.0),
+        ("or_green", 6.0),
+        ("dist_obj_green", 7.0),
+        ("holding", 8.0),
+        ("red_pressed", 9.0),
+        ("wall_there", 10.0),
+        ("bumper", 11.0),
+    ];
+    assert_eq!(distinct.iter().collect::<Vec<_>>(), expected);
+    for (name, value) in expected {
+        assert_eq!(distinct.get(name), Some(value), "{name}");
+    }
+    assert_eq!(
+        Observation::NAMES.to_vec(),
+        expected.map(|(name, _)| name).to_vec()
+    );
     let obs = world(layout()).observe();
-    let names: Vec<&str> = obs.iter().map(|(name, _)| name).collect();
-    assert_eq!(names, Observation::NAMES);
     assert_eq!(
         obs.get("dist_obj_green"),
         Some(Vec2::new(1.0, 1.6).distance(Vec2::new(2.3, 1.0)))
