@@ -202,11 +202,7 @@ impl ScenarioFile {
         } else {
             None
         };
-        let written = |field: &str| {
-            let ron = RonText::new(&file.source);
-            ron.field(ron.all(), field).is_some()
-        };
-        match (other_world, written("layout")) {
+        match (other_world, file.is_written("layout")) {
             _ if file.spec.tank.is_some() && file.spec.process.is_some() => {
                 return Err(misfit(
                     "process",
@@ -227,7 +223,7 @@ impl ScenarioFile {
                     ),
                 ));
             }
-            (Some(kind), false) if written("world") => {
+            (Some(kind), false) if file.is_written("world") => {
                 return Err(misfit(
                     "world",
                     &format!("a scenario with a `{kind}` has no `world` (that is the robot's)"),
@@ -255,6 +251,11 @@ impl ScenarioFile {
         let ron = RonText::new(&self.source);
         let span = self.field_span(&ron, path).unwrap_or_else(|| ron.start());
         self.location(span)
+    }
+
+    /// Whether every part of the field path is written in the file (not left to its default).
+    pub fn is_written(&self, path: &str) -> bool {
+        self.field(&RonText::new(&self.source), path).is_some()
     }
 
     /// Where the string `"text"` is written inside the field at `path`, or the field when it is

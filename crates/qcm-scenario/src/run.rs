@@ -146,9 +146,12 @@ impl Scenario {
             .id(&action_name)
             .filter(|id| model.actions().any(|a| a == *id))
             .ok_or_else(|| ScenarioError::UnknownAction {
-                at: file
-                    .locate_string("control.action", &spec.control.action)
-                    .into(),
+                // A default action that the model lacks is the model's matter.
+                at: match file.is_written("control.action") {
+                    true => file.locate_string("control.action", &spec.control.action),
+                    false => file.locate_string("model", &spec.model),
+                }
+                .into(),
                 name: spec.control.action.clone(),
             })?;
         // A process names its observations only once it runs: they are bound then.
