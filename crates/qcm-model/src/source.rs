@@ -346,22 +346,12 @@ fn tokens(source: &str) -> Vec<Token<'_>> {
     let (mut i, mut depth) = (0, 0usize);
     let word = |b: u8| b.is_ascii_alphanumeric() || matches!(b, b'_' | b'.' | b'+' | b'-');
     while i < bytes.len() {
+        if let Some(end) = comment_end(bytes, i) {
+            i = end;
+            continue;
+        }
         let start = i;
         let tok = match bytes[i] {
-            b'/' if bytes.get(i + 1) == Some(&b'/') => {
-                while i < bytes.len() && bytes[i] != b'\n' {
-                    i += 1;
-                }
-                continue;
-            }
-            b'/' if bytes.get(i + 1) == Some(&b'*') => {
-                i += 2;
-                while i + 1 < bytes.len() && !(bytes[i] == b'*' && bytes[i + 1] == b'/') {
-                    i += 1;
-                }
-                i += 2;
-                continue;
-            }
             b'"' => {
                 i += 1;
                 while i < bytes.len() && bytes[i] != b'"' {
@@ -427,13 +417,30 @@ fn tokens(source: &str) -> Vec<Token<'_>> {
     out
 }
 
+/// Where the comment that starts at byte `i` ends, if one starts there.
+fn comment_end(bytes: &[u8], i: usize) -> Option<usize> {
+    match (bytes[i], bytes.get(i + 1)) {
+        (b'/', Some(b'/')) => Some(
+            (i..bytes.len())
+                .find(|&k| bytes[k] == b'\n')
+                .unwrap_or(bytes.len()),
+        ),
+        (b'/', Some(b'*')) => Some(
+            (i + 2..bytes.len().saturating_sub(1))
+                .find(|&k| bytes[k] == b'*' && bytes[k + 1] == b'/')
+                .map_or(bytes.len(), |k| k + 2),
+        ),
+        _ => None,
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
 
     #[test]
     fn fields_in_strings_and_comments_are_not_fields() {
-        let text = "(\n  doc: \"layout: none\", // layout: here\n  control: (anti_orbit_deg: Some(-1.0)),\n)";
+        let text = "(\n  doc: \"layout: none\", // layout: here\n  /* layout: */ control: (anti_orbit_deg: Some(-1.0)),\n)";
         let ron = RonText::new(text);
         assert_eq!(ron.field(ron.all(), "layout"), None);
         let f = ron.field(ron.all(), "anti_orbit_deg").expect("field");
