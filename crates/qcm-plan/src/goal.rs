@@ -156,7 +156,13 @@ pub(crate) fn remaining(target: Target, current: f64, angle: bool) -> Option<f64
         Target::Range(range) if !angle => Some(range.nearest(current) - current),
         Target::Range(range) => {
             let (to_min, to_max) = (diff(range.min()), diff(range.max()));
-            Some(if to_min.abs() <= to_max.abs() {
+            Some(if to_min == 0.0 {
+                // The value is a bound's angle from outside the range (180 for a range from
+                // -180): the range begins just past it, one way round.
+                f64::EPSILON
+            } else if to_max == 0.0 {
+                -f64::EPSILON
+            } else if to_min.abs() <= to_max.abs() {
                 to_min
             } else {
                 to_max
@@ -192,6 +198,16 @@ mod tests {
         assert_eq!(remaining(front, 45.0, true), None);
         let behind = Target::Range(Interval::new(90.0, 180.0).unwrap());
         assert_eq!(remaining(behind, -170.0, true), Some(-10.0));
+        // 180 is the angle of -180, but outside [-180, -90]: the way in is the short one.
+        let left_behind = Target::Range(Interval::new(-180.0, -90.0).unwrap());
+        assert_eq!(
+            remaining(left_behind, 180.0, true).map(Sign::of),
+            Some(Sign::Plus)
+        );
+        assert_eq!(
+            remaining(behind, -180.0, true).map(Sign::of),
+            Some(Sign::Minus)
+        );
     }
 
     #[test]

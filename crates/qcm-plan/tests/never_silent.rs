@@ -7,35 +7,20 @@
 use std::path::Path;
 
 use proptest::prelude::*;
-use qcm_algebra::{Condition, Interval, Sign};
+use qcm_algebra::{Interval, Sign};
 use qcm_model::{Model, VarKind};
 use qcm_plan::{Goal, PlanOptions, Planner, State, Subgoal, Target};
+
+mod common;
 
 fn model() -> Model {
     let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../models/pick_and_place.ron");
     qcm_model::load_file(path).unwrap()
 }
 
-/// Every landmark the model's regions name, per variable index.
-fn landmarks(model: &Model) -> Vec<Vec<f64>> {
-    let mut out = vec![Vec::new(); model.variables().len()];
-    for relation in model.relations() {
-        for (k, condition) in relation.regions.iter().flat_map(|r| &r.when.conditions) {
-            if let Condition::InRange(range) = condition {
-                for x in [range.min(), range.max()] {
-                    if x.is_finite() {
-                        out[k.index()].push(x);
-                    }
-                }
-            }
-        }
-    }
-    out
-}
-
 /// A value for each observed variable: a landmark, or a number drawn in its domain.
 fn state(model: &Model, picks: &[(bool, usize, f64)]) -> State {
-    let marks = landmarks(model);
+    let marks = common::landmarks(model);
     let mut values = vec![None; model.variables().len()];
     for (id, pick) in model.observed().zip(picks) {
         let var = model.var(id);
