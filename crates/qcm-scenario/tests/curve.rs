@@ -7,8 +7,9 @@
 //! not; and per policy, the curve's verdict on a learned model is the one an independent
 //! explore, learn and judge gives.
 
-use std::path::Path;
 use std::sync::OnceLock;
+
+mod common;
 
 use qcm_scenario::{
     CurveOptions, CurvePoint, Judging, LearnOptions, Policy, Scenario, WORKING_LAYOUTS,
@@ -18,12 +19,7 @@ use qcm_scenario::{
 
 fn scenario() -> &'static Scenario {
     static SCENARIO: OnceLock<Scenario> = OnceLock::new();
-    SCENARIO.get_or_init(|| {
-        Scenario::load(
-            Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/pick_and_place.ron"),
-        )
-        .expect("loads")
-    })
+    SCENARIO.get_or_init(|| Scenario::load(common::canonical()).expect("loads"))
 }
 
 /// The set the learning curve uses: 200 layouts of the documented seed.

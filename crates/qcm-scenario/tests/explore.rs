@@ -1,24 +1,27 @@
 //! Exploration records reproducible traces that the learner turns into models the planner loads.
 
-use std::path::Path;
-
 use qcm_scenario::{ExploreOptions, LearnOptions, Policy, Scenario, exploration_files, explore};
 
+mod common;
+
 fn scenario() -> Scenario {
-    Scenario::load(Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/pick_and_place.ron"))
-        .expect("loads")
+    Scenario::load(common::canonical()).expect("loads")
 }
 
 #[test]
-fn the_same_seed_gives_the_same_trace_bytes() {
+fn the_same_seed_gives_the_same_trace_bytes_and_another_seed_another_trace() {
     let scenario = scenario();
     for policy in [Policy::Babble, Policy::Guided, Policy::Curious] {
-        let mut options = ExploreOptions::new(1500, policy);
-        options.seed = 3;
-        options.episode_steps = 1000;
-        let a = exploration_files(&explore(&scenario, &options, &mut |_| {}).expect("explores")).0;
-        let b = exploration_files(&explore(&scenario, &options, &mut |_| {}).expect("explores")).0;
+        let trace = |seed: u64| {
+            let mut options = ExploreOptions::new(1500, policy);
+            options.seed = seed;
+            options.episode_steps = 1000;
+            exploration_files(&explore(&scenario, &options, &mut |_| {}).expect("explores")).0
+        };
+        let (a, b) = (trace(3), trace(3));
         assert_eq!(a, b, "{policy:?}");
+        // A policy that ignored the seed would pass the line above: another seed must differ.
+        assert_ne!(a, trace(4), "{policy:?}: seeds 3 and 4 give the same trace");
         assert_eq!(
             a.lines().count(),
             1 + 1500 + 2,

@@ -6,6 +6,8 @@
 
 use std::path::Path;
 
+mod common;
+
 /// Runs a scenario and renders its outcome, chain (one line per subgoal) and plain-language plan.
 fn check(path: &Path) -> String {
     let scenario = qcm_scenario::Scenario::load(path).unwrap_or_else(|e| panic!("{e}"));
@@ -40,8 +42,7 @@ fn scenario_chains() {
 /// rule, the default, the same layout is attained.
 #[test]
 fn without_face_first_the_robot_orbits_as_in_the_paper() {
-    let path =
-        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/failures/paper_orbit.ron");
+    let path = common::repo("scenarios/failures/paper_orbit.ron");
     let scenario = qcm_scenario::Scenario::load(&path).expect("loads");
     let run = qcm_scenario::run(&scenario).expect("runs");
     assert_eq!(run.report.outcome, "step budget spent");
@@ -89,9 +90,7 @@ fn fault_chains() {
 
 /// Every scenario of `folder` attains its goal.
 fn all_attain(folder: &str) {
-    let folder = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../")
-        .join(folder);
+    let folder = common::repo(folder);
     for entry in std::fs::read_dir(folder).expect("scenario folder") {
         let path = entry.expect("entry").path();
         let scenario = qcm_scenario::Scenario::load(&path).unwrap_or_else(|e| panic!("{e}"));
@@ -147,7 +146,7 @@ fn goal_suite_chains() {
 /// no budget is burnt on a goal with no plan.
 #[test]
 fn the_goal_suite_is_attained_or_answered_at_once() {
-    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/goals");
+    let folder = common::repo("scenarios/goals");
     let mut n_goals = 0;
     for entry in std::fs::read_dir(folder).expect("goals folder") {
         let path = entry.expect("entry").path();
@@ -175,7 +174,7 @@ fn the_goal_suite_is_attained_or_answered_at_once() {
 
 #[test]
 fn every_repository_scenario_succeeds() {
-    let folder = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios");
+    let folder = common::repo("scenarios");
     for entry in std::fs::read_dir(folder).expect("scenarios folder") {
         let path = entry.expect("entry").path();
         if path.is_dir() {
@@ -194,19 +193,13 @@ fn every_repository_scenario_succeeds() {
 
 #[test]
 fn the_canonical_chain_passes_through_the_regions_in_the_papers_order() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/pick_and_place.ron");
-    let run = qcm_scenario::run(&qcm_scenario::Scenario::load(path).expect("loads")).expect("runs");
+    let scenario = qcm_scenario::Scenario::load(common::canonical()).expect("loads");
+    let run = qcm_scenario::run(&scenario).expect("runs");
     // The variable of each entry, with repeats (corrections) collapsed.
-    let mut order: Vec<String> = Vec::new();
+    let mut order: Vec<&str> = Vec::new();
     for e in &run.report.chain {
-        let var = e
-            .goal
-            .split(['(', ' '])
-            .nth(1)
-            .unwrap_or_default()
-            .to_owned();
-        if !order.contains(&var) {
-            order.push(var);
+        if !order.contains(&e.var.as_str()) {
+            order.push(&e.var);
         }
     }
     assert_eq!(
@@ -232,8 +225,7 @@ fn the_canonical_chain_passes_through_the_regions_in_the_papers_order() {
 
 #[test]
 fn the_same_scenario_gives_the_same_report_bytes() {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/pick_and_place.ron");
-    let scenario = qcm_scenario::Scenario::load(path).expect("loads");
+    let scenario = qcm_scenario::Scenario::load(common::canonical()).expect("loads");
     let first = qcm_scenario::report_ron(&qcm_scenario::run(&scenario).expect("runs").report);
     let second = qcm_scenario::report_ron(&qcm_scenario::run(&scenario).expect("runs").report);
     assert_eq!(first, second);
@@ -259,4 +251,65 @@ fn broken_scenarios_name_file_and_position() {
             insta::assert_snapshot!(error);
         });
     });
+}
+
+/// No snapshot outlives what it was taken of: every snapshot of the workspace names a test file
+/// that still has its test function, and a snapshot of a fixture or a scenario (one per file,
+/// through `insta::glob!`) names a file that still exists. A deleted scenario or fixture
+/// otherwise leaves its snapshot behind, and CI, which never writes snapshots, stays green.
+#[test]
+fn every_snapshot_has_its_test_and_its_file() {
+    let root = common::repo("");
+    let mut folders: Vec<std::path::PathBuf> = std::fs::read_dir(root.join("crates"))
+        .expect("crates folder")
+        .map(|entry| entry.expect("entry").path().join("tests/snapshots"))
+        .collect();
+    folders.push(root.join("xtask/tests/snapshots"));
+    let mut n_snapshots = 0;
+    let mut orphans = Vec::new();
+    for folder in folders.iter().filter(|f| f.is_dir()) {
+        for entry in std::fs::read_dir(folder).expect("snapshot folder") {
+            let path = entry.expect("entry").path();
+            let Some(name) = path.file_name().and_then(|n| n.to_str()) else {
+                continue;
+            };
+            let Some(stem) = name.strip_suffix(".snap") else {
+                continue;
+            };
+            n_snapshots += 1;
+            let text = std::fs::read_to_string(&path).expect("snapshot readable");
+            let header = |key: &str| {
+                text.lines()
+                    .skip(1)
+                    .take_while(|l| *l != "---")
+                    .find_map(|l| l.strip_prefix(key))
+                    .map(str::trim)
+            };
+            // `file__test@input.ron`: the test function is between `__` and `@`.
+            let test = stem.split_once("__").map_or(stem, |(_, t)| t);
+            let test = test.split_once('@').map_or(test, |(t, _)| t);
+            match header("source:").map(|s| root.join(s)) {
+                Some(source) => match std::fs::read_to_string(&source) {
+                    Ok(code) if code.contains(&format!("fn {test}(")) => {}
+                    _ => orphans.push(format!("{name}: no test `{test}` in {}", source.display())),
+                },
+                None => orphans.push(format!("{name}: no source")),
+            }
+            if let Some(input) = header("input_file:") {
+                if !root.join(input).is_file() {
+                    orphans.push(format!("{name}: its file {input} is gone"));
+                }
+            } else if stem.contains('@') {
+                orphans.push(format!(
+                    "{name}: a snapshot of a file that does not say which"
+                ));
+            }
+        }
+    }
+    assert!(n_snapshots > 50, "only {n_snapshots} snapshots found");
+    assert!(
+        orphans.is_empty(),
+        "orphan snapshots:\n{}",
+        orphans.join("\n")
+    );
 }

@@ -2,7 +2,7 @@
 //! say, a sweep gives the same results on any number of threads, a failed layout's scenario file
 //! reproduces its run, and the table renders the rates and quantiles.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
 
 use qcm_scenario::{
@@ -12,9 +12,10 @@ use qcm_scenario::{
 use qcm_sim::math::Vec2;
 use qcm_sim::{Layout, World, WorldParams};
 
+mod common;
+
 fn canonical() -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../scenarios/pick_and_place.ron");
-    Scenario::load(path).unwrap_or_else(|e| panic!("{e}"))
+    Scenario::load(common::canonical()).unwrap_or_else(|e| panic!("{e}"))
 }
 
 fn scratch(name: &str) -> PathBuf {
