@@ -360,7 +360,7 @@ pub(crate) fn start_process(
         dir
     };
     ProcessWorld::start(&process.command, dir, process.timeout_s)
-        .map_err(|e| scenario.invalid("process", &e.to_string()))
+        .map_err(|e| scenario.invalid("process.command", &e.to_string()))
 }
 
 /// The closed loop in a world in another process.

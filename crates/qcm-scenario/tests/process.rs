@@ -45,7 +45,7 @@ fn a_world_process_that_does_not_start_is_bad_input_with_a_position() {
     assert!(
         error
             .as_deref()
-            .is_some_and(|e| e.contains("broken.ron:5:5") && e.contains("cannot start")),
+            .is_some_and(|e| e.contains("broken.ron:5:24") && e.contains("cannot start")),
         "{error:?}"
     );
 }
