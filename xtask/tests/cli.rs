@@ -113,17 +113,23 @@ fn bad_input_exits_2_with_file_position_and_line() {
 
 #[test]
 fn outputs_never_overwrite_inputs() {
-    let before = std::fs::read_to_string(root().join("models/pick_and_place.ron")).expect("model");
-    let out = xtask(&[
-        "run",
-        "scenarios/pick_and_place.ron",
-        "--report",
-        "models/pick_and_place.ron",
-    ]);
-    assert_eq!(out.status.code(), Some(2));
-    assert!(String::from_utf8_lossy(&out.stderr).contains("refusing to overwrite"));
-    assert_eq!(
-        std::fs::read_to_string(root().join("models/pick_and_place.ron")).expect("model"),
-        before
-    );
+    // On a copy: were the refusal to regress, the copy would be overwritten, not the repository.
+    let dir = scratch("inputs");
+    for file in ["scenarios/pick_and_place.ron", "models/pick_and_place.ron"] {
+        std::fs::create_dir_all(dir.join(file).parent().expect("folder")).expect("folder");
+        std::fs::copy(root().join(file), dir.join(file)).expect("copy");
+    }
+    let scenario = dir.join("scenarios/pick_and_place.ron");
+    for input in [dir.join("models/pick_and_place.ron"), scenario.clone()] {
+        let before = std::fs::read_to_string(&input).expect("input");
+        let out = xtask(&[
+            "run",
+            scenario.to_str().expect("utf-8 path"),
+            "--report",
+            input.to_str().expect("utf-8 path"),
+        ]);
+        assert_eq!(out.status.code(), Some(2), "{}", input.display());
+        assert!(String::from_utf8_lossy(&out.stderr).contains("refusing to overwrite"));
+        assert_eq!(std::fs::read_to_string(&input).expect("input"), before);
+    }
 }
