@@ -6,6 +6,8 @@ use std::process::ExitCode;
 use anyhow::{Context, bail};
 use clap::{Parser, Subcommand};
 
+mod compare;
+
 /// Qualitative causal models: plan, control and explain.
 #[derive(Parser)]
 #[command(name = "cargo xtask", bin_name = "cargo xtask", version, about)]
@@ -141,6 +143,12 @@ enum Command {
         #[arg(long, requires = "failures")]
         svg: bool,
     },
+    /// Compare qcm with reinforcement learning (tabular Q-learning and Dyna-Q) on a robot
+    /// scenario over several seeds: steps to the first success, to 90% of random start poses and
+    /// to a working model, new layouts and goals without retraining, learning time, and what
+    /// each can explain. Every number but the time is the same on any number of threads. Exit
+    /// status: 0 when it ran; 2 for bad input.
+    Compare(compare::CompareArgs),
     /// Print the structural difference between two models.
     DiffModel {
         /// The reference model.
@@ -220,6 +228,7 @@ fn main() -> ExitCode {
             failures.as_deref(),
             svg,
         )),
+        Command::Compare(args) => done(compare::run(args)),
         Command::DiffModel { a, b } => done(
             qcm_scenario::diff_files(&a, &b)
                 .map(|d| say(&d.to_string()))

@@ -12,6 +12,7 @@ use qcm_learn::{LearnOptions, Trace, learn};
 use qcm_model::Model;
 use rayon::prelude::*;
 
+use crate::chart::LogChart;
 use crate::error::ScenarioError;
 use crate::explore::{ExploreOptions, Policy, explore};
 use crate::run::{Report, Scenario, run};
@@ -477,17 +478,6 @@ pub fn curve_points_table(points: &[CurvePoint]) -> String {
     out
 }
 
-const SVG_W: f64 = 720.0;
-const SVG_H: f64 = 420.0;
-const PLOT_LEFT: f64 = 70.0;
-const PLOT_RIGHT: f64 = 540.0;
-const PLOT_TOP: f64 = 50.0;
-const PLOT_BOTTOM: f64 = 350.0;
-const LINE_COLOURS: [&str; 6] = [
-    "#1f77b4", "#d62728", "#2ca02c", "#ff7f0e", "#9467bd", "#8c564b",
-];
-const LINE_DASHES: [&str; 3] = ["", "8 4", "2 3"];
-
 /// The learning curve drawn as SVG: exploration steps on a log x axis, the share of seeds with
 /// a working model on the y axis, one line per policy (its own colour and dash, so lines that
 /// coincide stay visible), with a legend and axis labels. Each point's tooltip gives the count.
@@ -501,105 +491,44 @@ pub fn curve_svg(points: &[CurvePoint]) -> String {
     } else {
         (lo.log10() - 0.1, hi.log10().max(lo.log10() + 0.2) + 0.1)
     };
-    let x = |s: f64| PLOT_LEFT + (s.log10() - lo) / (hi - lo) * (PLOT_RIGHT - PLOT_LEFT);
-    let y = |share: f64| PLOT_BOTTOM - share * (PLOT_BOTTOM - PLOT_TOP);
-    let mut out = String::new();
-    let _ = writeln!(
-        out,
-        r##"<svg xmlns="http://www.w3.org/2000/svg" width="{SVG_W}" height="{SVG_H}" viewBox="0 0 {SVG_W} {SVG_H}" font-family="Helvetica, Arial, sans-serif" font-size="13">"##
+    let chart = LogChart::new(lo, hi);
+    let mut out = chart.begin(
+        "Learning curve: share of seeds whose learned model is working",
+        "exploration steps (log scale, 60 per simulated second)",
+        "seeds with a working model",
     );
-    let _ = writeln!(
-        out,
-        r##"<rect x="0" y="0" width="{SVG_W}" height="{SVG_H}" fill="#ffffff"/>"##
-    );
-    let _ = writeln!(
-        out,
-        r#"<text x="{PLOT_LEFT}" y="28" font-weight="bold">Learning curve: share of seeds whose learned model is working</text>"#
-    );
-    for tick in [0.0, 0.25, 0.5, 0.75, 1.0] {
-        let _ = writeln!(
-            out,
-            r##"<line x1="{PLOT_LEFT}" y1="{0:.1}" x2="{PLOT_RIGHT}" y2="{0:.1}" stroke="#dddddd"/><text x="{1:.1}" y="{2:.1}" text-anchor="end">{3:.0}%</text>"##,
-            y(tick),
-            PLOT_LEFT - 6.0,
-            y(tick) + 4.0,
-            100.0 * tick
-        );
-    }
     let mut ticks: Vec<u64> = summary.iter().map(|s| s.steps.max(1)).collect();
     ticks.sort_unstable();
     ticks.dedup();
     for tick in ticks {
-        let _ = writeln!(
-            out,
-            r##"<line x1="{0:.1}" y1="{PLOT_TOP}" x2="{0:.1}" y2="{PLOT_BOTTOM}" stroke="#eeeeee"/><text x="{0:.1}" y="{1:.1}" text-anchor="middle">{tick}</text>"##,
-            x(tick as f64),
-            PLOT_BOTTOM + 18.0
-        );
+        chart.x_tick(&mut out, tick as f64, &tick.to_string());
     }
-    let _ = writeln!(
-        out,
-        r##"<rect x="{PLOT_LEFT}" y="{PLOT_TOP}" width="{:.1}" height="{:.1}" fill="none" stroke="#333333"/>"##,
-        PLOT_RIGHT - PLOT_LEFT,
-        PLOT_BOTTOM - PLOT_TOP
-    );
-    let _ = writeln!(
-        out,
-        r#"<text x="{:.1}" y="{:.1}" text-anchor="middle">exploration steps (log scale, 60 per simulated second)</text>"#,
-        (PLOT_LEFT + PLOT_RIGHT) / 2.0,
-        PLOT_BOTTOM + 42.0
-    );
-    let (label_x, label_y) = (20.0, (PLOT_TOP + PLOT_BOTTOM) / 2.0);
-    let _ = writeln!(
-        out,
-        r#"<text x="{label_x}" y="{label_y:.1}" text-anchor="middle" transform="rotate(-90 {label_x} {label_y:.1})">seeds with a working model</text>"#
-    );
     for (idx, policy) in policies_of(points).into_iter().enumerate() {
-        let colour = LINE_COLOURS[idx % LINE_COLOURS.len()];
-        let dash = LINE_DASHES[idx % LINE_DASHES.len()];
-        let dash = if dash.is_empty() {
-            String::new()
-        } else {
-            format!(r#" stroke-dasharray="{dash}""#)
-        };
         let mut mine: Vec<&CurveSummary> = summary.iter().filter(|s| s.policy == policy).collect();
         mine.sort_by_key(|s| s.steps);
         let share = |s: &CurveSummary| s.n_working as f64 / s.n_seeds.max(1) as f64;
-        let line: Vec<String> = mine
-            .iter()
-            .map(|s| format!("{:.1},{:.1}", x(s.steps.max(1) as f64), y(share(s))))
-            .collect();
-        let _ = writeln!(
-            out,
-            r#"<polyline points="{}" fill="none" stroke="{colour}" stroke-width="2.5"{dash}/>"#,
-            line.join(" ")
+        let at = |s: &CurveSummary| (chart.x(s.steps.max(1) as f64), chart.y(share(s)));
+        let seeds = match mine.first().map_or(0, |s| s.n_seeds) {
+            1 => "1 seed".to_owned(),
+            n => format!("{n} seeds"),
+        };
+        let line: Vec<(f64, f64)> = mine.iter().map(|s| at(s)).collect();
+        chart.line(
+            &mut out,
+            idx,
+            &line,
+            &format!("{} ({seeds})", policy_name(policy)),
         );
         for s in &mine {
-            let _ = writeln!(
-                out,
-                r#"<circle cx="{:.1}" cy="{:.1}" r="4" fill="{colour}"><title>{} at {} steps: {}/{} seeds working</title></circle>"#,
-                x(s.steps.max(1) as f64),
-                y(share(s)),
+            let title = format!(
+                "{} at {} steps: {}/{} seeds working",
                 policy_name(policy),
                 s.steps,
                 s.n_working,
                 s.n_seeds
             );
+            chart.point(&mut out, idx, at(s), &title);
         }
-        let seeds = match mine.first().map_or(0, |s| s.n_seeds) {
-            1 => "1 seed".to_owned(),
-            n => format!("{n} seeds"),
-        };
-        let legend_y = PLOT_TOP + 10.0 + 22.0 * idx as f64;
-        let _ = writeln!(
-            out,
-            r#"<line x1="{0:.1}" y1="{legend_y:.1}" x2="{1:.1}" y2="{legend_y:.1}" stroke="{colour}" stroke-width="2.5"{dash}/><text x="{2:.1}" y="{3:.1}">{4} ({seeds})</text>"#,
-            PLOT_RIGHT + 16.0,
-            PLOT_RIGHT + 46.0,
-            PLOT_RIGHT + 54.0,
-            legend_y + 4.0,
-            policy_name(policy)
-        );
     }
     out.push_str("</svg>\n");
     out

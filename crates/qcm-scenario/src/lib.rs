@@ -13,6 +13,8 @@
 //! ```
 
 mod bound;
+mod chart;
+pub mod compare;
 mod curious;
 mod curve;
 mod error;
