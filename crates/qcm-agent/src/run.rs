@@ -7,7 +7,7 @@ use qcm_plan::{Goal, PlanOptions, Planner, State, explain, why_not};
 use qcm_world::World;
 
 use crate::bind::Binding;
-use crate::chain::ChainEntry;
+use crate::chain::{ActionSign, ChainEntry};
 
 /// Options of the loop; every field documents its default.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -149,30 +149,40 @@ pub fn run<W: World>(
         }
         if let Some(choice) = first {
             let active = choice.proposal.active_subgoal(model);
-            let goal_text = active.render(model);
-            let action = actions
-                .iter()
-                .zip(&choices)
-                .filter_map(|(a, c)| Some(format!("{} = {}", model.name((*a)?), c.as_ref()?.sign)))
-                .collect::<Vec<_>>()
-                .join(", ");
+            // The actions chosen, by name, compared with the last entry's without building a list.
+            let chosen = || {
+                actions
+                    .iter()
+                    .zip(&choices)
+                    .filter_map(|(a, c)| Some((model.name((*a)?), c.as_ref()?.sign)))
+            };
             match chain.last_mut() {
                 // A range and then the tighter target inside it on the same variable, with the
                 // same actions, is one stretch of behaviour: one entry, named after the subgoal
                 // that ends it.
-                Some(entry) if entry.action == action && last_var == Some(active.var) => {
-                    entry.goal = goal_text
+                Some(entry)
+                    if last_var == Some(active.var())
+                        && (entry.actions.iter())
+                            .map(|a| (a.action.as_str(), a.sign))
+                            .eq(chosen()) =>
+                {
+                    entry.target = active.target();
                 }
                 _ => chain.push(ChainEntry {
                     step: steps,
-                    var: model.name(active.var).to_owned(),
-                    goal: goal_text,
-                    action,
+                    var: model.name(active.var()).to_owned(),
+                    target: active.target(),
+                    actions: chosen()
+                        .map(|(action, sign)| ActionSign {
+                            action: action.to_owned(),
+                            sign,
+                        })
+                        .collect(),
                     says: explain(model, &choice.proposal),
                     corrections: 0,
                 }),
             }
-            last_var = Some(active.var);
+            last_var = Some(active.var());
         }
         let signs: Vec<_> = choices.iter().map(|c| c.as_ref().map(|c| c.sign)).collect();
         world.step(&signs);

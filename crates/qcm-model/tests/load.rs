@@ -105,3 +105,35 @@ fn unknown_rows_are_accepted_once_and_not_reported_missing() {
     );
     assert!(twice.unwrap_err().to_string().contains("given twice"));
 }
+
+#[test]
+fn an_unreadable_file_names_the_file_and_no_made_up_position() {
+    let errors = qcm_model::load_file("tests/fixtures/no_such_model.ron").unwrap_err();
+    assert_eq!(errors.0.len(), 1);
+    assert_eq!(errors.0[0].location, None);
+    assert!(
+        errors
+            .to_string()
+            .starts_with("tests/fixtures/no_such_model.ron: cannot read the model file:"),
+        "{errors}"
+    );
+}
+
+#[test]
+fn a_declaration_is_found_where_it_is_written_even_through_a_template() {
+    let path = Path::new("../../models/pick_and_place.ron");
+    let source = std::fs::read_to_string(path).expect("model");
+    let at = |name: &str| {
+        let at = qcm_model::locate_declaration(&source, path, name).expect("declared");
+        at.line_text[..]
+            .chars()
+            .skip(at.column - 1)
+            .take(at.width)
+            .collect::<String>()
+    };
+    // Written out, its change, and made by the template for every entity.
+    assert_eq!(at("bumper"), "\"bumper\"");
+    assert_eq!(at("d_bumper"), "\"bumper\"");
+    assert_eq!(at("dist_red"), "\"dist_{e}\"");
+    assert_eq!(qcm_model::locate_declaration(&source, path, "moon"), None);
+}
