@@ -122,6 +122,7 @@ pub fn learn(
         max_depth: options.max_depth,
         resolution: options.resolution,
         events: false,
+        barriers: false,
     };
     for target in 0..data.observed.len() {
         let events = model.var(data.observed[target]).kind == VarKind::Discrete;
@@ -141,6 +142,7 @@ pub fn learn(
             TreeOptions {
                 noise,
                 events,
+                barriers: !events && !model.var(data.observed[target]).angle,
                 ..tree_options
             },
         );

@@ -71,6 +71,8 @@ use qcm_algebra::{Sign, SignSet};
 
 use crate::samples::Samples;
 
+mod barrier;
+
 /// How many bits above the shortest code a cut may cost and still be a likely place for a
 /// border: `1.92 / ln 2`, the 95% likelihood interval of one parameter (`χ²₁ = 3.84`).
 pub const LIKELY_BITS: f64 = 2.77;
@@ -133,6 +135,9 @@ pub struct TreeOptions {
     /// Whether the target is an event (a discrete variable's change): its rows are read with
     /// [`event_output`].
     pub events: bool,
+    /// Whether to look for barriers on the target's own value once the tree is grown (see
+    /// [`barrier`]): for a quantity that does not wrap around.
+    pub barriers: bool,
 }
 
 /// The leaves and landmarks learned for one target.
@@ -272,6 +277,9 @@ pub fn grow(
         };
         grower.node(lists, Vec::new(), 0);
         grower.refine();
+        if options.barriers && !options.events {
+            grower.barriers(target);
+        }
     }
     Tree {
         leaves: grower.leaves,

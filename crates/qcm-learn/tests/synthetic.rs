@@ -626,3 +626,88 @@ fn the_order_of_the_schema_does_not_change_the_model() {
     assert_eq!(first.0.len(), 1, "{first:?}");
     assert_eq!(first, learn_with(&format!("{b}, {a}")));
 }
+
+const GATED: &str = r#"(name: "gated", actions: [(name: "u")],
+    states: [(name: "x", min: 0.0, max: 1.0)],
+    discretes: [(name: "g", values: "0+")])"#;
+
+/// A value pushed down stops at 0.5 while a gate `g` is shut, and passes it while it is open
+/// (a load stopped by a standing wall): a barrier, with the landmark where the pushes stopped.
+/// The rows read the same on both sides of the gate, so only where the samples stop says so.
+fn gated_trace(seed: u64) -> Trace {
+    let mut trace = Trace::new(vec!["u".into(), "x".into(), "g".into()]);
+    let mut rng = Rng(seed);
+    for _ in 0..120 {
+        trace.start_episode();
+        let g = if rng.next() < 0.5 { 1.0 } else { 0.0 };
+        let mut x: f64 = rng.range(if g > 0.0 { 0.5 } else { 0.0 }, 1.0);
+        let mut u = rng.sign();
+        for step in 0..60 {
+            if step % 20 == 0 {
+                u = rng.sign();
+            }
+            trace.push(vec![u, x, g]);
+            let floor = if g > 0.0 { 0.5 } else { 0.0 };
+            x = (x + 0.01 * u).clamp(floor, 1.0);
+        }
+        trace.push(vec![u, x, g]);
+    }
+    trace
+}
+
+#[test]
+fn a_value_stopped_at_one_place_in_one_context_gets_a_barrier_there() {
+    let learned = learn(&schema(GATED), &gated_trace(43), &LearnOptions::default()).unwrap();
+    let d_x = relation(&learned, "d_x");
+    assert!(contexts(d_x).contains(&"g".to_owned()), "{d_x:#?}");
+    // The floor at 0 is a landmark too (the pushes stop there in both contexts).
+    let barrier = d_x
+        .landmarks
+        .iter()
+        .filter(|l| l.var == "x")
+        .min_by(|a, b| (a.value - 0.5).abs().total_cmp(&(b.value - 0.5).abs()))
+        .expect("a landmark on x");
+    assert!(
+        (barrier.value - 0.5).abs() <= barrier.error.max(1e-6) && barrier.error <= 0.05,
+        "{barrier:?}"
+    );
+    let down = |x: f64, g: f64| output(&learned, "d_x", &[("x", x), ("g", g)], &[Sign::Minus]);
+    // Open: the push carries it down past 0.5. Shut: down to the barrier, and beyond it the
+    // push does not go on (it is stuck at the barrier, `0`, where that was seen; unknown where
+    // nothing was).
+    assert_eq!(down(0.3, 0.0).as_deref(), Some("-"));
+    assert_eq!(down(0.8, 1.0).as_deref(), Some("-"));
+    assert_ne!(down(0.3, 1.0).as_deref(), Some("-"), "{d_x:#?}");
+    // Pushing up is the same in both contexts: no barrier there.
+    let up = |x: f64, g: f64| output(&learned, "d_x", &[("x", x), ("g", g)], &[Sign::Plus]);
+    assert_eq!(up(0.8, 1.0).as_deref(), Some("+"));
+    assert_eq!(up(0.8, 0.0).as_deref(), Some("+"));
+}
+
+#[test]
+fn an_explorer_that_merely_turns_back_makes_no_barrier() {
+    // The same world with the gate always open, but the explorer turns back at 0.5 whenever
+    // g is shut: the stays end where the agent changed its action, not the world.
+    let mut trace = Trace::new(vec!["u".into(), "x".into(), "g".into()]);
+    let mut rng = Rng(47);
+    for _ in 0..120 {
+        trace.start_episode();
+        let g = if rng.next() < 0.5 { 1.0 } else { 0.0 };
+        let mut x: f64 = rng.range(if g > 0.0 { 0.5 } else { 0.0 }, 1.0);
+        let mut u = rng.sign();
+        for step in 0..60 {
+            if step % 20 == 0 {
+                u = rng.sign();
+            }
+            if g > 0.0 && u < 0.0 && x - 0.01 < 0.5 {
+                u = 1.0;
+            }
+            trace.push(vec![u, x, g]);
+            x = (x + 0.01 * u).clamp(0.0, 1.0);
+        }
+        trace.push(vec![u, x, g]);
+    }
+    let learned = learn(&schema(GATED), &trace, &LearnOptions::default()).unwrap();
+    let d_x = relation(&learned, "d_x");
+    assert!(!contexts(d_x).contains(&"g".to_owned()), "{d_x:#?}");
+}
