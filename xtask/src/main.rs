@@ -492,7 +492,7 @@ fn write_failures(
                 "warning: {} does not reproduce layout {}: {} after {} steps",
                 file.display(),
                 result.index,
-                run.report.outcome,
+                run.report.outcome.as_str(),
                 run.report.steps
             );
         }

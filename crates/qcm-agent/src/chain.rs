@@ -1,19 +1,32 @@
 //! The subgoal chain of a run: one entry per change of the active subgoal or its actions, and the
 //! paper's reading of it, corrections folded in.
 
-use serde::Serialize;
+use qcm_algebra::Sign;
+use qcm_plan::Target;
 
-/// One entry of the subgoal chain: a change of the active subgoal or of its action.
-#[derive(Debug, Clone, PartialEq, Serialize)]
+/// One action variable and the sign chosen for it, such as `drive = -`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ActionSign {
+    /// The action variable's name.
+    pub action: String,
+    /// The sign chosen for it.
+    pub sign: Sign,
+}
+
+/// One entry of the subgoal chain: a change of the active subgoal or of its action. It holds
+/// what happened, typed; the text (`RangedGoal(dist_red -> [0.16, 0.24])`, `drive = 0`) is
+/// rendered where it is shown.
+#[derive(Debug, Clone, PartialEq)]
 pub struct ChainEntry {
     /// The step at which it became active.
     pub step: u64,
     /// The variable of the active subgoal.
     pub var: String,
-    /// The active subgoal, in the paper's notation.
-    pub goal: String,
-    /// The actions, as `drive = -` (several joined by `, `).
-    pub action: String,
+    /// What the active subgoal asks of `var` (the last one, when a tighter target on the same
+    /// variable followed a range with the same actions).
+    pub target: Target,
+    /// The actions chosen, one per action variable that was given a sign, in the world's order.
+    pub actions: Vec<ActionSign>,
     /// The proposal's chain read as plain language.
     pub says: String,
     /// Corrections folded into this entry: short stretches on another subgoal after which
@@ -37,7 +50,7 @@ pub fn fold_corrections(full: &[ChainEntry]) -> (Vec<ChainEntry>, Vec<usize>) {
     // Each folded entry with the steps it held, corrections included.
     let mut folded: Vec<(ChainEntry, u64)> = Vec::new();
     let mut map = Vec::with_capacity(full.len());
-    let same = |a: &ChainEntry, b: &ChainEntry| a.var == b.var && a.action == b.action;
+    let same = |a: &ChainEntry, b: &ChainEntry| a.var == b.var && a.actions == b.actions;
     for (entry, &steps) in full.iter().zip(&held) {
         let n = folded.len();
         if n >= 2 && same(&folded[n - 2].0, entry) && folded[n - 1].1 < folded[n - 2].1 {
@@ -46,7 +59,7 @@ pub fn fold_corrections(full: &[ChainEntry]) -> (Vec<ChainEntry>, Vec<usize>) {
             };
             let back = &mut folded[n - 2];
             back.0.corrections += between.corrections + 1;
-            back.0.goal = entry.goal.clone();
+            back.0.target = entry.target;
             back.1 += between_steps + steps;
             // What pointed at the folded entry now points at the one that absorbed it.
             for slot in map.iter_mut().filter(|i| **i == n - 1) {

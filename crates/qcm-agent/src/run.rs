@@ -162,9 +162,9 @@ pub fn run<W: World>(
                 // that ends it.
                 Some(entry)
                     if last_var == Some(active.var())
-                        && (entry.actions.iter())
-                            .map(|a| (a.action.as_str(), a.sign))
-                            .eq(chosen()) =>
+                        && entry.actions.len() == chosen().count()
+                        && (entry.actions.iter().zip(chosen()))
+                            .all(|(a, (name, sign))| a.action == name && a.sign == sign) =>
                 {
                     entry.target = active.target();
                 }

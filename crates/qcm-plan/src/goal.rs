@@ -23,12 +23,14 @@ pub enum Target {
 }
 
 /// A variable and its target: one goal state, or one link of a subgoal chain.
+///
+/// Built only through the constructors, which check the target against the model (an action
+/// or a change takes only a sign; values are finite, tolerances not negative); the planner
+/// builds the links of its chains itself.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Subgoal {
-    /// The variable.
-    pub var: VarId,
-    /// What it should reach.
-    pub target: Target,
+    pub(crate) var: VarId,
+    pub(crate) target: Target,
 }
 
 /// A list of goal states, all of which should hold.
@@ -52,6 +54,23 @@ pub enum GoalError {
         name: String,
         /// What the variable accepts.
         expected: &'static str,
+    },
+    /// A range whose bounds are not a range (a bound not a number, the minimum above the
+    /// maximum).
+    #[error("goal on `{name}`: {reason}")]
+    BadRange {
+        /// The variable.
+        name: String,
+        /// What is wrong with the bounds.
+        reason: String,
+    },
+    /// A sign that is not `+`, `0` or `-`.
+    #[error("goal on `{name}`: {reason}")]
+    BadSign {
+        /// The variable.
+        name: String,
+        /// What is wrong with the text.
+        reason: String,
     },
     /// A target value that is not a finite number.
     #[error("goal on `{name}` has {what} {value}; it must be a finite number")]
@@ -81,6 +100,12 @@ impl Subgoal {
         let var = model.id(name).ok_or_else(|| GoalError::UnknownVariable {
             name: name.to_owned(),
         })?;
+        Subgoal::on(model, var, target)
+    }
+
+    /// A goal state on the model's variable `var`, checked as [`Subgoal::new`] checks it.
+    pub fn on(model: &Model, var: VarId, target: Target) -> Result<Subgoal, GoalError> {
+        let name = model.name(var);
         let observed = model.var(var).is_observed();
         if !observed && !matches!(target, Target::Sign(_)) {
             return Err(GoalError::WrongTarget {
@@ -106,24 +131,55 @@ impl Subgoal {
         Ok(Subgoal { var, target })
     }
 
+    /// `ApproxGoal(name -> value, tolerance)`: within `tolerance` of `value`, checked as
+    /// [`Subgoal::new`] checks it. The goal specs of files are turned into subgoals here.
+    pub fn approx(
+        model: &Model,
+        name: &str,
+        value: f64,
+        tolerance: f64,
+    ) -> Result<Subgoal, GoalError> {
+        Subgoal::new(model, name, Target::Approx { value, tolerance })
+    }
+
+    /// `RangedGoal(name -> [min, max])`: inside the range; bounds that are not a range are an
+    /// error ([`GoalError::BadRange`]).
+    pub fn ranged(model: &Model, name: &str, min: f64, max: f64) -> Result<Subgoal, GoalError> {
+        let range = Interval::new(min, max).map_err(|e| GoalError::BadRange {
+            name: name.to_owned(),
+            reason: e.to_string(),
+        })?;
+        Subgoal::new(model, name, Target::Range(range))
+    }
+
+    /// `DesiredSignGoal(name -> sign)` from the sign as written (`+`, `0` or `-`); other text
+    /// is an error ([`GoalError::BadSign`]).
+    pub fn desired_sign(model: &Model, name: &str, sign: &str) -> Result<Subgoal, GoalError> {
+        let sign = sign.parse::<Sign>().map_err(|e| GoalError::BadSign {
+            name: name.to_owned(),
+            reason: e.to_string(),
+        })?;
+        Subgoal::new(model, name, Target::Sign(sign))
+    }
+
+    /// The variable.
+    pub fn var(&self) -> VarId {
+        self.var
+    }
+
+    /// What the variable should reach.
+    pub fn target(&self) -> Target {
+        self.target
+    }
+
     /// The subgoal in the paper's notation: `ApproxGoal(dist_red -> 0.24, 0.02)`,
     /// `RangedGoal(or_red -> [-10, 10])`, `DesiredSignGoal(d_dist_red -> -)`.
     pub fn render(&self, model: &Model) -> String {
-        let name = model.name(self.var);
-        match self.target {
-            Target::Approx { value, tolerance } => {
-                format!(
-                    "ApproxGoal({name} -> {}, {})",
-                    short(value),
-                    short(tolerance)
-                )
-            }
-            Target::Range(range) => format!("RangedGoal({name} -> {range})"),
-            Target::Sign(sign) => format!("DesiredSignGoal({name} -> {sign})"),
-        }
+        self.target.render(model.name(self.var))
     }
 
-    /// Whether the variable is an action or a change, rather than an observed value.
+    /// Whether the variable is an observed value (a state or a discrete variable), rather than
+    /// an action or a change.
     pub(crate) fn is_on_value(&self, model: &Model) -> bool {
         model.var(self.var).is_observed()
     }
@@ -171,6 +227,24 @@ pub(crate) fn remaining(target: Target, current: f64, angle: bool) -> Option<f64
         Target::Sign(sign) => {
             let now = Sign::of(current);
             (now != sign).then(|| f64::from(sign.value() - now.value()))
+        }
+    }
+}
+
+impl Target {
+    /// The target on the variable called `name`, in the paper's notation (see
+    /// [`Subgoal::render`]): what a subgoal chain shows where the model is not at hand.
+    pub fn render(&self, name: &str) -> String {
+        match *self {
+            Target::Approx { value, tolerance } => {
+                format!(
+                    "ApproxGoal({name} -> {}, {})",
+                    short(value),
+                    short(tolerance)
+                )
+            }
+            Target::Range(range) => format!("RangedGoal({name} -> {range})"),
+            Target::Sign(sign) => format!("DesiredSignGoal({name} -> {sign})"),
         }
     }
 }

@@ -5,8 +5,7 @@
 use std::collections::BTreeMap;
 use std::path::Path;
 
-use qcm_algebra::{Interval, Sign};
-use qcm_plan::{Goal, PlanOptions, Planner, State, Subgoal, Target, explain, render_via, why_not};
+use qcm_plan::{Goal, PlanOptions, Planner, State, Subgoal, explain, render_via, why_not};
 use serde::Deserialize;
 
 #[derive(Deserialize)]
@@ -35,23 +34,15 @@ fn check(path: &Path) -> String {
     let goal = Goal(
         case.goal
             .iter()
-            .map(|g| {
-                let (name, target) = match g {
-                    GoalSpec::Approx(n, value, tolerance) => (
-                        n,
-                        Target::Approx {
-                            value: *value,
-                            tolerance: *tolerance,
-                        },
-                    ),
-                    GoalSpec::Range(n, min, max) => {
-                        (n, Target::Range(Interval::new(*min, *max).expect("range")))
-                    }
-                    GoalSpec::Sign(n, s) => (n, Target::Sign(s.parse::<Sign>().expect("sign"))),
-                };
-                Subgoal::new(&model, name, target).expect("goal fits the model")
+            .map(|g| match g {
+                GoalSpec::Approx(n, value, tolerance) => {
+                    Subgoal::approx(&model, n, *value, *tolerance)
+                }
+                GoalSpec::Range(n, min, max) => Subgoal::ranged(&model, n, *min, *max),
+                GoalSpec::Sign(n, sign) => Subgoal::desired_sign(&model, n, sign),
             })
-            .collect(),
+            .collect::<Result<_, _>>()
+            .expect("goal fits the model"),
     );
     let state = State::from_fn(&model, |name| case.state.get(name).copied());
     let options = PlanOptions {

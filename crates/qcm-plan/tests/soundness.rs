@@ -101,11 +101,11 @@ fn goal_state(model: &Model, (pick, kind, a, b): (usize, u8, f64, f64)) -> Subgo
 
 /// Whether a goal state holds, written from the targets' definitions (not the planner's).
 fn holds(model: &Model, subgoal: &Subgoal, state: &State) -> bool {
-    let var = model.var(subgoal.var);
-    let Some(x) = state.get(subgoal.var).filter(|_| var.is_observed()) else {
+    let var = model.var(subgoal.var());
+    let Some(x) = state.get(subgoal.var()).filter(|_| var.is_observed()) else {
         return false;
     };
-    match subgoal.target {
+    match subgoal.target() {
         Target::Approx { value, tolerance } if var.angle => wrap_deg(value - x).abs() <= tolerance,
         Target::Approx { value, tolerance } => (value - x).abs() <= tolerance,
         Target::Range(range) => range.contains(x),
@@ -125,10 +125,10 @@ fn asks(condition: &Condition, target: Target) -> bool {
 /// The signs the previous link can ask of its variable's relation: its sign, or for a value
 /// an instantaneous relation sets, any sign other than the one it has.
 fn signs_asked(model: &Model, prev: &Subgoal, state: &State) -> Vec<Sign> {
-    match prev.target {
-        Target::Sign(sign) if !model.var(prev.var).is_observed() => vec![sign],
+    match prev.target() {
+        Target::Sign(sign) if !model.var(prev.var()).is_observed() => vec![sign],
         _ => {
-            let now = state.get(prev.var).map(Sign::of);
+            let now = state.get(prev.var()).map(Sign::of);
             Sign::ALL.into_iter().filter(|s| Some(*s) != now).collect()
         }
     }
@@ -137,12 +137,12 @@ fn signs_asked(model: &Model, prev: &Subgoal, state: &State) -> Vec<Sign> {
 /// The signs of change that move a value toward its target (one, or two for a range on an
 /// angle, which may be approached either way).
 fn toward_target(model: &Model, prev: &Subgoal, state: &State) -> Vec<Sign> {
-    let var = model.var(prev.var);
-    let Some(x) = state.get(prev.var) else {
+    let var = model.var(prev.var());
+    let Some(x) = state.get(prev.var()) else {
         return Vec::new();
     };
     let toward = |to: f64| Sign::of(if var.angle { wrap_deg(to - x) } else { to - x });
-    match prev.target {
+    match prev.target() {
         Target::Approx { value, .. } => vec![toward(value)],
         // On a bound's angle from outside (180 for a range from -180), the range is just past it.
         Target::Range(range) if var.angle => match (toward(range.min()), toward(range.max())) {
@@ -158,7 +158,7 @@ fn toward_target(model: &Model, prev: &Subgoal, state: &State) -> Vec<Sign> {
 /// Why `link` is justified by the model after `prev`, or what is wrong with it.
 fn justify(model: &Model, prev: &Subgoal, link: &Link, state: &State) -> Result<(), String> {
     let here = link.subgoal;
-    let sign_of_link = match here.target {
+    let sign_of_link = match here.target() {
         Target::Sign(sign) => Some(sign),
         _ => None,
     };
@@ -166,8 +166,8 @@ fn justify(model: &Model, prev: &Subgoal, link: &Link, state: &State) -> Result<
     // change relation, and the sign that moves the value toward its target.
     let ahead = matches!(link.via, Via::Ahead { .. });
     let target_var = match ahead {
-        true => model.var(prev.var).change,
-        false => Some(prev.var),
+        true => model.var(prev.var()).change,
+        false => Some(prev.var()),
     };
     let relation_of = |relation: qcm_model::RelId| {
         let relation = model.relation(relation);
@@ -178,8 +178,8 @@ fn justify(model: &Model, prev: &Subgoal, link: &Link, state: &State) -> Result<
     match link.via {
         Via::Goal => Err("a goal link inside a chain".into()),
         Via::Change => {
-            let var = model.var(prev.var);
-            if var.change != Some(here.var) || holds(model, prev, state) {
+            let var = model.var(prev.var());
+            if var.change != Some(here.var()) || holds(model, prev, state) {
                 return Err("not the change of an unmet value".into());
             }
             let allowed = toward_target(model, prev, state);
@@ -200,7 +200,7 @@ fn justify(model: &Model, prev: &Subgoal, link: &Link, state: &State) -> Result<
             let position = relation
                 .parents
                 .iter()
-                .position(|p| *p == here.var)
+                .position(|p| *p == here.var())
                 .ok_or("not a parent of the relation")?;
             let justified = signs_asked(model, prev, state).into_iter().any(|asked| {
                 table.inverse(asked).iter().any(|row| {
@@ -234,8 +234,8 @@ fn justify(model: &Model, prev: &Subgoal, link: &Link, state: &State) -> Result<
                 }
             }
             let unmet_condition = chosen.when.conditions.iter().any(|(k, condition)| {
-                *k == here.var
-                    && asks(condition, here.target)
+                *k == here.var()
+                    && asks(condition, here.target())
                     && !state.get(*k).is_some_and(|x| condition.holds(x))
             });
             // Off a landmark: the change that moves a value sitting on a bound into the range.
@@ -248,7 +248,7 @@ fn justify(model: &Model, prev: &Subgoal, link: &Link, state: &State) -> Result<
                 } else {
                     Sign::Minus
                 };
-                model.var(*k).change == Some(here.var)
+                model.var(*k).change == Some(here.var())
                     && (x == range.min() || x == range.max())
                     && sign_of_link == Some(inward)
             });
@@ -259,7 +259,7 @@ fn justify(model: &Model, prev: &Subgoal, link: &Link, state: &State) -> Result<
                 })
         }
         Via::AntiOrbit => {
-            if model.var(prev.var).bearing != Some(here.var) {
+            if model.var(prev.var()).bearing != Some(here.var()) {
                 return Err("facing a variable that is not the distance's bearing".into());
             }
             if holds(model, &here, state) {
@@ -318,8 +318,8 @@ fn check(
             }
         }
         let last = chain.last().unwrap();
-        prop_assert_eq!(last.subgoal.var, proposal.action);
-        prop_assert_eq!(last.subgoal.target, Target::Sign(proposal.sign));
+        prop_assert_eq!(last.subgoal.var(), proposal.action);
+        prop_assert_eq!(last.subgoal.target(), Target::Sign(proposal.sign));
         prop_assert_eq!(model.var(proposal.action).kind, VarKind::Action);
         prop_assert!(model.signs_of(proposal.action).contains(proposal.sign));
     }

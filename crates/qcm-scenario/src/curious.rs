@@ -134,7 +134,7 @@ impl Curious {
                 .zip(&relation_spec.regions)
                 .enumerate()
             {
-                let Some(goal) = region_goal(&region.when.conditions) else {
+                let Some(goal) = region_goal(model, &region.when.conditions) else {
                     continue;
                 };
                 for sign in Sign::ALL {
@@ -258,14 +258,17 @@ impl Curious {
 }
 
 /// A goal that puts the state inside a region.
-fn region_goal(conditions: &[(qcm_model::VarId, qcm_algebra::Condition)]) -> Option<Goal> {
+fn region_goal(
+    model: &Model,
+    conditions: &[(qcm_model::VarId, qcm_algebra::Condition)],
+) -> Option<Goal> {
     let mut goal = Vec::new();
     for (var, condition) in conditions {
         let target = match condition {
             qcm_algebra::Condition::InRange(range) => Target::Range(*range),
             qcm_algebra::Condition::SignIn(signs) => Target::Sign(signs.single()?),
         };
-        goal.push(Subgoal { var: *var, target });
+        goal.push(Subgoal::on(model, *var, target).ok()?);
     }
     Some(Goal(goal))
 }

@@ -8,6 +8,7 @@
 
 use std::fmt::Write as _;
 
+use qcm_agent::ActionSign;
 use qcm_learn::{LearnOptions, Trace, learn};
 use qcm_model::Model;
 use rayon::prelude::*;
@@ -18,27 +19,43 @@ use crate::explore::{ExploreOptions, Policy, explore};
 use crate::run::{Report, Scenario, run};
 use crate::working::{Judging, WORKING_SHARE, WorkingSet, WorkingVerdict, judge};
 
-/// A run's subgoal chain as the planner pursued it: the (variable, action) of each entry on a
+/// One entry of a chain's signature: the variable pursued, the actions taken for it, and the
+/// step at which it began.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ChainStep {
+    /// The variable of the active subgoal.
+    pub var: String,
+    /// The actions chosen.
+    pub actions: Vec<ActionSign>,
+    /// The step at which the entry began.
+    pub step: u64,
+}
+
+/// A run's subgoal chain as the planner pursued it: the variable and actions of each entry on a
 /// quantity (not on a discrete variable such as a grip, whose one-step entries depend on where a
 /// model puts the grip's border), with the step it began. Two models give the same chain when
 /// these agree; the targets' numbers (landmarks) may differ.
-pub fn chain_signature(model: &Model, report: &Report) -> Vec<(String, String, u64)> {
+pub fn chain_signature(model: &Model, report: &Report) -> Vec<ChainStep> {
     report
         .chain
         .iter()
         .filter_map(|entry| {
-            let inner = entry.goal.split_once('(')?.1;
-            let var = inner.split_once(" ->")?.0;
-            let id = model.id(var)?;
-            (model.var(id).kind != qcm_model::VarKind::Discrete)
-                .then(|| (var.to_owned(), entry.action.clone(), entry.step))
+            let id = model.id(&entry.var)?;
+            (model.var(id).kind != qcm_model::VarKind::Discrete).then(|| ChainStep {
+                var: entry.var.clone(),
+                actions: entry.actions.clone(),
+                step: entry.step,
+            })
         })
         .collect()
 }
 
-/// Whether two signatures name the same (variable, action) sequence, whatever the steps.
-pub fn same_chain(a: &[(String, String, u64)], b: &[(String, String, u64)]) -> bool {
-    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.0 == y.0 && x.1 == y.1)
+/// Whether two signatures name the same (variable, actions) sequence, whatever the steps.
+pub fn same_chain(a: &[ChainStep], b: &[ChainStep]) -> bool {
+    a.len() == b.len()
+        && a.iter()
+            .zip(b)
+            .all(|(x, y)| x.var == y.var && x.actions == y.actions)
 }
 
 /// One checkpoint of one policy and seed.
@@ -163,7 +180,7 @@ pub fn learning_curve(
 /// One (policy, seed) run of [`learning_curve`].
 fn curve_run(
     scenario: &Scenario,
-    hand: &[(String, String, u64)],
+    hand: &[ChainStep],
     (policy, seed): (Policy, u64),
     options: &CurveOptions,
     set: &WorkingSet,
@@ -191,7 +208,7 @@ fn curve_run(
                     valid: true,
                     success: report.success,
                     same_chain: report.success && same_chain(hand, &mine),
-                    outcome: report.outcome,
+                    outcome: report.outcome.as_str().to_owned(),
                     verdict,
                     structure: diff.structure_score(),
                     rows: diff.row_score(),

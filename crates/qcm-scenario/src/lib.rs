@@ -31,7 +31,8 @@ mod working;
 
 pub use bound::{Reference, pick_and_place_lower_bound, pick_and_place_reference};
 pub use curve::{
-    CurveOptions, CurvePoint, CurveSummary, StepsToWorking, chain_signature, curve_points_table,
+    ChainStep, CurveOptions, CurvePoint, CurveSummary, StepsToWorking, chain_signature,
+    curve_points_table,
     curve_summary, curve_svg, curve_table, learning_curve, policy_name, same_chain,
     steps_to_working,
 };
@@ -47,7 +48,7 @@ pub use learning::{
 };
 pub use qcm_agent::{ChainEntry, fold_corrections};
 pub use qcm_learn::LearnOptions;
-pub use render::{chain_text, report_ron, summary};
+pub use render::{action_text, chain_text, goal_text, report_ron, summary};
 pub use robot::RobotWorld;
 pub use run::{Report, Run, Scenario, TracePoint, run};
 pub use svg::svg;

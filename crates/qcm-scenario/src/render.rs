@@ -1,8 +1,28 @@
-//! Renderings of a run: the terminal summary, the subgoal chain, and the RON report.
+//! Renderings of a run: the terminal summary, the subgoal chain, and the RON report. A report
+//! holds what happened, typed (the outcome, each chain entry's variable, target and action
+//! signs); this is where it becomes text.
 
 use std::fmt::Write;
 
+use qcm_agent::{ChainEntry, Outcome};
+use serde::{Serialize, Serializer};
+
 use crate::run::Report;
+
+/// A chain entry's active subgoal in the paper's notation: `RangedGoal(dist_red -> [0.16, 0.24])`.
+pub fn goal_text(entry: &ChainEntry) -> String {
+    entry.target.render(&entry.var)
+}
+
+/// A chain entry's actions: `drive = -`, several joined by `, `.
+pub fn action_text(entry: &ChainEntry) -> String {
+    let actions: Vec<String> = entry
+        .actions
+        .iter()
+        .map(|a| format!("{} = {}", a.action, a.sign))
+        .collect();
+    actions.join(", ")
+}
 
 /// The subgoal chain, one line per entry, in the paper's notation: `3. RangedGoal(dist_red -> [0, 0.24]) A: drive = 0`.
 pub fn chain_text(report: &Report) -> String {
@@ -12,8 +32,8 @@ pub fn chain_text(report: &Report) -> String {
             out,
             "{}. {} A: {}{}",
             idx + 1,
-            e.goal,
-            e.action,
+            goal_text(e),
+            action_text(e),
             corrections(e.corrections)
         );
     }
@@ -39,7 +59,11 @@ pub fn summary(report: &Report) -> String {
     let _ = writeln!(
         out,
         "scenario {} (model {}): {verdict}, {} after {} steps ({:.2} s simulated)",
-        report.scenario, report.model, report.outcome, report.steps, report.sim_seconds
+        report.scenario,
+        report.model,
+        report.outcome.as_str(),
+        report.steps,
+        report.sim_seconds
     );
     if let Some(reference) = report.reference_steps {
         let ratio = report.steps as f64 / reference.max(1) as f64;
@@ -54,8 +78,8 @@ pub fn summary(report: &Report) -> String {
             out,
             "  {:>2}. {:<42} A: {:<10} (from step {}{})",
             idx + 1,
-            e.goal,
-            e.action,
+            goal_text(e),
+            action_text(e),
             e.step,
             match e.corrections {
                 0 => String::new(),
@@ -82,4 +106,33 @@ pub fn report_ron(report: &Report) -> String {
     let config = ron::ser::PrettyConfig::new().struct_names(true);
     ron::ser::to_string_pretty(report, config)
         .unwrap_or_else(|e| format!("// report could not be written: {e}\n"))
+}
+
+/// A chain entry as the RON report writes it: the goal and the actions as text.
+#[derive(Serialize)]
+#[serde(rename = "ChainEntry")]
+struct EntryRon<'a> {
+    step: u64,
+    var: &'a str,
+    goal: String,
+    action: String,
+    says: &'a str,
+    corrections: u32,
+}
+
+/// Writes a chain into the RON report, each entry's goal and actions as text.
+pub(crate) fn chain_ron<S: Serializer>(chain: &[ChainEntry], s: S) -> Result<S::Ok, S::Error> {
+    s.collect_seq(chain.iter().map(|e| EntryRon {
+        step: e.step,
+        var: &e.var,
+        goal: goal_text(e),
+        action: action_text(e),
+        says: &e.says,
+        corrections: e.corrections,
+    }))
+}
+
+/// Writes the outcome into the RON report as its text.
+pub(crate) fn outcome_ron<S: Serializer>(outcome: &Outcome, s: S) -> Result<S::Ok, S::Error> {
+    s.serialize_str(outcome.as_str())
 }

@@ -3,9 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use qcm_agent::{AgentOptions, Binding, ChainEntry, Outcome, fold_corrections};
-use qcm_algebra::{Interval, Sign};
 use qcm_model::{Model, VarId};
-use qcm_plan::{Goal, PlanOptions, Subgoal, Target};
+use qcm_plan::{Goal, GoalError, PlanOptions, Subgoal};
 use qcm_sim::math::Vec2;
 use qcm_sim::{Observation, SimError, World};
 use qcm_tank::{Tank, TankError};
@@ -99,30 +98,23 @@ impl Scenario {
         }
         let mut goal = Vec::new();
         for (goal_idx, g) in spec.goal.iter().enumerate() {
-            let invalid = |field: &str, reason: String| ScenarioError::Invalid {
-                at: file.locate_goal(goal_idx, field).into(),
-                message: format!("goal on `{}`: {reason}", g.var()),
-            };
-            let target = match g {
+            let subgoal = match g {
                 GoalSpec::ApproxGoal {
-                    target, tolerance, ..
-                } => Target::Approx {
-                    value: *target,
-                    tolerance: *tolerance,
-                },
-                GoalSpec::RangedGoal { min, max, .. } => Target::Range(
-                    Interval::new(*min, *max).map_err(|e| invalid("min", e.to_string()))?,
-                ),
-                GoalSpec::DesiredSignGoal { sign, .. } => Target::Sign(
-                    sign.parse::<Sign>()
-                        .map_err(|e| invalid("sign", e.to_string()))?,
-                ),
+                    var,
+                    target,
+                    tolerance,
+                } => Subgoal::approx(&model, var, *target, *tolerance),
+                GoalSpec::RangedGoal { var, min, max } => Subgoal::ranged(&model, var, *min, *max),
+                GoalSpec::DesiredSignGoal { var, sign } => Subgoal::desired_sign(&model, var, sign),
             };
-            let subgoal = Subgoal::new(&model, g.var(), target).map_err(|reason| {
-                // The literal the problem is about: the target's value, or the name.
+            let subgoal = subgoal.map_err(|reason| {
+                // The literal the problem is about: the target's value, the bounds, the sign,
+                // or the name.
                 let field = match &reason {
-                    qcm_plan::GoalError::NotFinite { what, .. } => what.as_str(),
-                    qcm_plan::GoalError::BadTolerance { .. } => "tolerance",
+                    GoalError::NotFinite { what, .. } => what.as_str(),
+                    GoalError::BadTolerance { .. } => "tolerance",
+                    GoalError::BadRange { .. } => "min",
+                    GoalError::BadSign { .. } => "sign",
                     _ => "var",
                 };
                 ScenarioError::Goal {
@@ -191,8 +183,10 @@ pub struct Report {
     pub model: String,
     /// Whether every goal state held before the step budget was spent.
     pub success: bool,
-    /// `goal attained`, `step budget spent`, or `no plan`.
-    pub outcome: String,
+    /// How the run ended; the report writes it as [`Outcome::as_str`] does (`goal attained`,
+    /// `step budget spent`, `no plan`, `episode over`).
+    #[serde(serialize_with = "crate::render::outcome_ron")]
+    pub outcome: Outcome,
     /// Control steps taken.
     pub steps: u64,
     /// Simulated time, in seconds.
@@ -202,9 +196,11 @@ pub struct Report {
     pub reference_steps: Option<u64>,
     /// The subgoal chain as the paper lists it, corrections folded into the entries they
     /// correct ([`fold_corrections`]).
+    #[serde(serialize_with = "crate::render::chain_ron")]
     pub chain: Vec<ChainEntry>,
     /// Every change of active subgoal or action, as it happened (a range and then a tighter
     /// target on the same variable with the same action count as one).
+    #[serde(serialize_with = "crate::render::chain_ron")]
     pub full_chain: Vec<ChainEntry>,
     /// The plan read as plain language: the distinct explanations, in order of first appearance.
     pub plan: Vec<String>,
@@ -265,7 +261,7 @@ fn report_of(
         scenario: scenario.file.spec.name.clone(),
         model: scenario.model.name.clone(),
         success: done.outcome == Outcome::Attained,
-        outcome: done.outcome.as_str().to_owned(),
+        outcome: done.outcome,
         steps: done.steps,
         sim_seconds,
         reference_steps,

@@ -6,6 +6,7 @@ use std::fmt::Write;
 use qcm_sim::World;
 use qcm_sim::math::Vec2;
 
+use crate::render::{action_text, goal_text};
 use crate::run::Run;
 
 const PX_PER_M: f64 = 250.0;
@@ -132,7 +133,7 @@ pub fn svg(run: &Run) -> String {
         out,
         r#"<text x="{MARGIN}" y="{y:.1}" font-weight="bold">{} — {verdict}, {} after {} steps ({:.2} s)</text>"#,
         xml(&r.scenario),
-        xml(&r.outcome),
+        xml(r.outcome.as_str()),
         r.steps,
         r.sim_seconds
     );
@@ -149,8 +150,8 @@ pub fn svg(run: &Run) -> String {
             r#"<text x="{:.1}" y="{y:.1}">{}. {}  A: {}</text>"#,
             MARGIN + 30.0,
             idx + 1,
-            xml(&e.goal),
-            xml(&e.action)
+            xml(&goal_text(e)),
+            xml(&action_text(e))
         );
     }
     out.push_str("</svg>\n");

@@ -80,7 +80,7 @@ fn run_layout(
         layout,
         classes: classify(&spec.world, &layout),
         success: report.success,
-        outcome: report.outcome,
+        outcome: report.outcome.as_str().to_owned(),
         steps: report.steps,
         bound_steps,
         ratio: bound_steps

@@ -77,7 +77,7 @@ fn a_model_without_relations_is_not_working() {
     );
     // Stopping at the failed canonical run leaves the layouts unrun, not failed.
     let (report, lazy) = judge(&empty, small(), Judging::StopAtCanonical).expect("judges");
-    assert_eq!(report.outcome, "no plan");
+    assert_eq!(report.outcome, qcm_agent::Outcome::NoPlan);
     assert_eq!(
         (lazy.n_completed, lazy.share, lazy.working),
         (None, None, false)
@@ -148,7 +148,7 @@ fn check_policy(policy: Policy, seed: u64, checkpoints: [u64; 2]) {
     let verdict = is_working(&with_learned, set).expect("judges");
     assert_eq!(verdict, points[1].verdict, "{policy:?} seed {seed}");
     let canonical = qcm_scenario::run(&with_learned).expect("runs").report;
-    assert_eq!(canonical.outcome, points[1].outcome);
+    assert_eq!(canonical.outcome.as_str(), points[1].outcome);
 
     let summary = curve_summary(&points);
     assert_eq!(summary.len(), 2);

@@ -23,7 +23,7 @@ fn a_model_learned_in_a_python_world_warms_the_room() {
     let with_learned = scenario.with_model(model, learned.spec).expect("binds");
     let report = qcm_scenario::run(&with_learned).expect("runs").report;
     assert!(report.success, "{}", qcm_scenario::summary(&report));
-    assert_eq!(report.chain[0].action, "heater = +");
+    assert_eq!(qcm_scenario::action_text(&report.chain[0]), "heater = +");
 }
 
 #[test]

@@ -6,6 +6,8 @@
 
 use std::path::Path;
 
+use qcm_agent::Outcome;
+
 mod common;
 
 /// Runs a scenario and renders its outcome, chain (one line per subgoal) and plain-language plan.
@@ -15,7 +17,10 @@ fn check(path: &Path) -> String {
     let r = &run.report;
     let mut out = format!(
         "{}: success {}, {}, {} steps\n",
-        r.scenario, r.success, r.outcome, r.steps
+        r.scenario,
+        r.success,
+        r.outcome.as_str(),
+        r.steps
     );
     out += &qcm_scenario::chain_text(r);
     out += "plan:\n";
@@ -45,7 +50,7 @@ fn without_face_first_the_robot_orbits_as_in_the_paper() {
     let path = common::repo("scenarios/failures/paper_orbit.ron");
     let scenario = qcm_scenario::Scenario::load(&path).expect("loads");
     let run = qcm_scenario::run(&scenario).expect("runs");
-    assert_eq!(run.report.outcome, "step budget spent");
+    assert_eq!(run.report.outcome, Outcome::BudgetSpent);
     let green = run.start.as_ref().expect("a robot run").green();
     let mut winding = 0.0;
     for pair in run.trace.windows(2) {
@@ -160,7 +165,7 @@ fn the_goal_suite_is_attained_or_answered_at_once() {
             .unwrap_or_default();
         if name.starts_with("unattainable_") {
             assert!(
-                !r.success && r.outcome == "no plan" && r.steps == 0 && !r.why_not.is_empty(),
+                !r.success && r.outcome == Outcome::NoPlan && r.steps == 0 && !r.why_not.is_empty(),
                 "{name}: {}",
                 qcm_scenario::summary(&r)
             );

@@ -153,10 +153,10 @@ fn a_layout_scenario_file_reproduces_its_run() {
     assert_eq!(again.file.spec.control, scenario.file.spec.control);
     let report = qcm_scenario::run(&again).expect("runs").report;
     assert_eq!(
-        (report.success, report.outcome, report.steps),
+        (report.success, report.outcome.as_str(), report.steps),
         (
             results[0].success,
-            results[0].outcome.clone(),
+            results[0].outcome.as_str(),
             results[0].steps
         )
     );

@@ -42,7 +42,7 @@ fn a_model_learned_from_babbling_in_the_tank_fills_before_it_heats() {
     let with_learned = heat.with_model(model, learned.spec).expect("binds");
     let report = qcm_scenario::run(&with_learned).expect("runs").report;
     let text = qcm_scenario::chain_text(&report);
-    assert!(report.success, "{}\n{text}", report.outcome);
+    assert!(report.success, "{}\n{text}", report.outcome.as_str());
     assert_eq!(report.chain[0].var, "level", "{text}");
     assert_eq!(
         report.chain.last().map(|e| e.var.as_str()),
