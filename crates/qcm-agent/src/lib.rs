@@ -1,6 +1,6 @@
 //! The agent loop over any [`qcm_world::World`]: bind a model to a world by name, then plan,
 //! choose, act and record the subgoal chain step after step ([`run`]); or explore the world with a
-//! policy and record a trace for the learner ([`explore`]).
+//! policy and record a trace for the learner ([`explore_world`]).
 //!
 //! It depends on the world interface, the model, the planner, the drive control and the learner's
 //! trace format, and on no simulator: the same code drives our robot, the tank of `qcm-tank`, or a

@@ -166,10 +166,6 @@ pub fn learn(
     })
 }
 
-/// Whether action `a` (index into the tuple) changes any leaf's output, ignoring unseen rows.
-/// An action is dropped from the parents only when, in every leaf, the rows that differ only in
-/// it read the same. A row never observed beside one that was keeps the action: nothing says
-/// it does not matter there.
 /// How often a discrete variable leaves a set of signs: of the samples where its sign is in
 /// `signs`, the share whose change takes it out.
 fn exit_rate(data: &Samples, j: usize, signs: SignSet) -> f64 {
@@ -256,6 +252,10 @@ fn median_of(values: &mut [f32]) -> f32 {
     values[values.len() / 2]
 }
 
+/// Whether action `a` (index into the tuple) changes any leaf's output, ignoring unseen rows.
+/// An action is dropped from the parents only when, in every leaf, the rows that differ only in
+/// it read the same. A row never observed beside one that was keeps the action: nothing says
+/// it does not matter there.
 fn action_matters(
     data: &Samples,
     leaves: &[Leaf],

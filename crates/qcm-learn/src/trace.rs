@@ -1,22 +1,6 @@
 //! Exploration traces: a strict CSV reader and a deterministic writer.
 //!
-//! # Format
-//!
-//! - The first line is a header of column names separated by commas (no quoting: names and
-//!   values never contain commas).
-//! - Every column is a variable of the schema (a model file, see [`crate::Schema`]), except two
-//!   optional columns: `episode` (rows with different values belong to different episodes) and
-//!   `time_s` (seconds; must increase within an episode).
-//! - One row is one time step. An empty line also ends an episode.
-//! - Values are numbers. Action values are signs, written `-1`, `0`, `1` (or `-`, `0`, `+`).
-//!   Discrete values are signs of their value (`0` and `1` for yes/no). States are any finite
-//!   number.
-//!
-//! The reader rejects, with the file, the row (1-based line number), the column (in characters)
-//! and the column's name:
-//! a wrong number of fields, a field that is not a number, NaN or infinity, an action value
-//! that is not a sign, time going backwards, a column that the schema does not know, and a
-//! schema variable that has no column.
+//! The format is documented on [`Trace`], which the crate exports.
 
 use std::fmt::Write as _;
 use std::path::Path;
@@ -122,7 +106,27 @@ pub enum TraceErrorKind {
     },
 }
 
-/// A trace: named columns of numbers, cut into episodes.
+/// A trace: named columns of numbers, cut into episodes; [`read_trace`] reads one from CSV and
+/// [`Trace::to_csv`] writes it.
+///
+/// # Format
+///
+/// - The first line is a header of column names separated by commas (no quoting: names and
+///   values never contain commas).
+/// - Every column is a variable of the schema (a model file whose variables the learner keeps
+///   and whose relations it replaces, see [`learn`](crate::learn)), except two optional
+///   columns: `episode` (rows with different values belong to different episodes) and
+///   `time_s` (seconds; must increase within an episode).
+/// - One row is one time step. An empty line also ends an episode.
+/// - Values are numbers. Action values are signs, written `-1`, `0`, `1` (or `-`, `0`, `+`).
+///   Discrete values are signs of their value (`0` and `1` for yes/no). States are any finite
+///   number.
+///
+/// The reader rejects, with the file, the row (1-based line number), the column (in characters)
+/// and the column's name:
+/// a wrong number of fields, a field that is not a number, NaN or infinity, an action value
+/// that is not a sign, time going backwards, a column that the schema does not know, and a
+/// schema variable that has no column.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Trace {
     /// Column names, in file order (without `episode` and `time_s`).

@@ -136,7 +136,7 @@ pub struct TreeOptions {
     /// [`event_output`].
     pub events: bool,
     /// Whether to look for barriers on the target's own value once the tree is grown (see
-    /// [`barrier`]): for a quantity that does not wrap around.
+    /// `tree/barrier.rs`): for a quantity that does not wrap around.
     pub barriers: bool,
 }
 
