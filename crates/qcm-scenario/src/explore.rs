@@ -16,7 +16,7 @@ use qcm_algebra::Sign;
 use qcm_drive::drive_skill;
 use qcm_learn::Trace;
 use qcm_model::spec::ModelSpec;
-use qcm_sim::math::Vec2;
+use qcm_sim::math::{Vec2, wrap_deg};
 use qcm_sim::{Layout, Observation, WheelCommand, World};
 use rand::{RngExt, SeedableRng};
 use rand_chacha::ChaCha8Rng;
@@ -385,7 +385,7 @@ impl Chooser for Guided {
                     (self.steps_in_leg < n).then(|| self.babble.choose(o, rng, trace))
                 }
                 Leg::FaceOff(e, target) => {
-                    let error = qcm_plan::wrap_deg(value(&format!("or_{e}")) - target);
+                    let error = wrap_deg(value(&format!("or_{e}")) - target);
                     (error.abs() > 2.0 && self.steps_in_leg < 400).then_some(if error > 0.0 {
                         Sign::Minus
                     } else {
