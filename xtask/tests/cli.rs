@@ -4,6 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+mod common;
+
 fn root() -> PathBuf {
     Path::new(env!("CARGO_MANIFEST_DIR")).join("..")
 }
@@ -32,7 +34,7 @@ fn canonical_run_succeeds_and_writes_report_svg_and_dot() {
     );
     let out = xtask(&[
         "run",
-        "scenarios/pick_and_place.ron",
+        common::CANONICAL,
         "--report",
         report.to_str().expect("utf-8"),
         "--svg",
@@ -70,8 +72,7 @@ fn canonical_run_succeeds_and_writes_report_svg_and_dot() {
 #[test]
 fn spent_step_budget_exits_1() {
     let dir = scratch("budget");
-    let source =
-        std::fs::read_to_string(root().join("scenarios/pick_and_place.ron")).expect("scenario");
+    let source = std::fs::read_to_string(root().join(common::CANONICAL)).expect("scenario");
     let short = source.replace("max_steps: 3000", "max_steps: 50").replace(
         "\"../models/pick_and_place.ron\"",
         &format!("{:?}", root().join("models/pick_and_place.ron")),
@@ -115,11 +116,11 @@ fn bad_input_exits_2_with_file_position_and_line() {
 fn outputs_never_overwrite_inputs() {
     // On a copy: were the refusal to regress, the copy would be overwritten, not the repository.
     let dir = scratch("inputs");
-    for file in ["scenarios/pick_and_place.ron", "models/pick_and_place.ron"] {
+    for file in [common::CANONICAL, "models/pick_and_place.ron"] {
         std::fs::create_dir_all(dir.join(file).parent().expect("folder")).expect("folder");
         std::fs::copy(root().join(file), dir.join(file)).expect("copy");
     }
-    let scenario = dir.join("scenarios/pick_and_place.ron");
+    let scenario = dir.join(common::CANONICAL);
     for input in [dir.join("models/pick_and_place.ron"), scenario.clone()] {
         let before = std::fs::read_to_string(&input).expect("input");
         let out = xtask(&[

@@ -4,6 +4,8 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
+mod common;
+
 fn xtask(args: &[&str], threads: &str) -> Output {
     Command::new(env!("CARGO_BIN_EXE_xtask"))
         .args(args)
@@ -26,7 +28,7 @@ fn the_curve_over_two_seeds_is_the_same_on_one_thread_and_on_two() {
     let args = |seeds_flag: &'static str, seeds: &'static str| {
         vec![
             "learning-curve",
-            "scenarios/pick_and_place.ron",
+            common::CANONICAL,
             "--policies",
             "babble,guided",
             "--checkpoints",
@@ -83,12 +85,7 @@ fn the_curve_over_two_seeds_is_the_same_on_one_thread_and_on_two() {
 #[test]
 fn an_empty_seed_range_is_bad_input() {
     let out = xtask(
-        &[
-            "learning-curve",
-            "scenarios/pick_and_place.ron",
-            "--seeds",
-            "3..1",
-        ],
+        &["learning-curve", common::CANONICAL, "--seeds", "3..1"],
         "1",
     );
     assert_eq!(out.status.code(), Some(2));

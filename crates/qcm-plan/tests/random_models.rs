@@ -5,6 +5,7 @@
 #![allow(clippy::unwrap_used)]
 
 use proptest::prelude::*;
+use qcm_algebra::{Sign, SignTuples};
 use qcm_model::spec::{
     ActionSpec, ConditionSpec, DiscreteSpec, ModelSpec, RegionSpec, RelationSpec, StateSpec,
     TableSpec,
@@ -16,13 +17,8 @@ const SIGNS: [&str; 5] = ["-", "0", "+", "-0", "?"];
 /// Every row of a table over `n` parents, each output drawn from `outputs`.
 fn rows(n: usize, outputs: &[u8]) -> TableSpec {
     let mut rows = Vec::new();
-    for idx in 0..3usize.pow(n as u32) {
-        let mut key = String::new();
-        let mut rest = idx;
-        for _ in 0..n {
-            key.insert(0, ['-', '0', '+'][rest % 3]);
-            rest /= 3;
-        }
+    for (idx, row) in SignTuples::new(n).iter().enumerate() {
+        let key = Sign::format_row(&row);
         let out = SIGNS[usize::from(outputs[idx % outputs.len()]) % SIGNS.len()];
         rows.push((key, out.to_owned()));
     }
@@ -173,7 +169,7 @@ proptest! {
         let state = State::from_fn(&model, |name| value_of.get(name).copied());
         let target_var = observed[goal_var % observed.len()];
         let target = if model.var(target_var).kind == qcm_model::VarKind::Discrete {
-            Target::Sign(if goal_value > 0.0 { qcm_algebra::Sign::Plus } else { qcm_algebra::Sign::Zero })
+            Target::Sign(if goal_value > 0.0 { Sign::Plus } else { Sign::Zero })
         } else {
             Target::Approx { value: goal_value, tolerance: 0.1 }
         };
