@@ -290,9 +290,9 @@ fn explore(
     let exploration = qcm_scenario::explore(&scenario, &options, &mut |n| bar.set_position(n))
         .map_err(|e| BadInput(e.into()))?;
     bar.finish_and_clear();
-    let (csv, schema) = qcm_scenario::exploration_files(&exploration);
-    write(out, &csv, "trace")?;
-    write(&schema_path, &schema, "schema")?;
+    let files = qcm_scenario::exploration_files(&exploration);
+    write(out, &files.trace_csv, "trace")?;
+    write(&schema_path, &files.schema_ron, "schema")?;
     Ok(())
 }
 

@@ -34,12 +34,20 @@ pub struct ChainEntry {
     pub corrections: u32,
 }
 
+/// A chain folded for reading ([`fold_corrections`]), and where each entry of the chain as it
+/// happened went.
+#[derive(Debug, Clone, PartialEq)]
+pub struct FoldedChain {
+    /// The chain as the paper lists it, corrections folded in.
+    pub entries: Vec<ChainEntry>,
+    /// For each entry of the chain as it happened, the index of the folded entry that holds it.
+    pub entry_of: Vec<usize>,
+}
+
 /// The chain as the paper lists it: an entry that comes back right after another one (`A B A`)
 /// absorbs the one between when that one held for fewer steps than it did: a correction made
 /// while working on it (re-facing a bearing that drifted, freeing a bumper), which it counts.
-/// Returns the folded chain and, for each entry of `full`, the index of the folded entry that
-/// holds it.
-pub fn fold_corrections(full: &[ChainEntry]) -> (Vec<ChainEntry>, Vec<usize>) {
+pub fn fold_corrections(full: &[ChainEntry]) -> FoldedChain {
     // Steps each entry of `full` was active (the last one: until the run ended, unknown here).
     let held: Vec<u64> = (0..full.len())
         .map(|i| {
@@ -71,5 +79,8 @@ pub fn fold_corrections(full: &[ChainEntry]) -> (Vec<ChainEntry>, Vec<usize>) {
             folded.push((entry.clone(), steps));
         }
     }
-    (folded.into_iter().map(|(entry, _)| entry).collect(), map)
+    FoldedChain {
+        entries: folded.into_iter().map(|(entry, _)| entry).collect(),
+        entry_of: map,
+    }
 }

@@ -36,6 +36,6 @@ mod explore;
 mod run;
 
 pub use bind::{BindError, Binding};
-pub use chain::{ActionSign, ChainEntry, fold_corrections};
+pub use chain::{ActionSign, ChainEntry, FoldedChain, fold_corrections};
 pub use explore::{Babble, Chooser, explore_world};
 pub use run::{AgentOptions, AgentRun, Outcome, run};

@@ -25,13 +25,22 @@ pub fn model_ron(spec: &ModelSpec) -> String {
         .unwrap_or_else(|e| format!("// model could not be written: {e}\n"))
 }
 
+/// An exploration's files, ready to be written side by side.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ExplorationFiles {
+    /// The trace as CSV.
+    pub trace_csv: String,
+    /// The schema as RON: the scenario's model with its relations removed.
+    pub schema_ron: String,
+}
+
 /// The trace as CSV and the schema as RON, ready to be written side by side.
-pub fn exploration_files(exploration: &Exploration) -> (String, String) {
+pub fn exploration_files(exploration: &Exploration) -> ExplorationFiles {
     let header = "// What the columns of the trace beside this file are: a model with its relations removed.\n";
-    (
-        exploration.trace.to_csv(),
-        format!("{header}{}", model_ron(&exploration.schema)),
-    )
+    ExplorationFiles {
+        trace_csv: exploration.trace.to_csv(),
+        schema_ron: format!("{header}{}", model_ron(&exploration.schema)),
+    }
 }
 
 /// Reads a trace and its schema and learns a model.

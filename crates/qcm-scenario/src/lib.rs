@@ -32,9 +32,8 @@ mod working;
 pub use bound::{Reference, pick_and_place_lower_bound, pick_and_place_reference};
 pub use curve::{
     ChainStep, CurveOptions, CurvePoint, CurveSummary, StepsToWorking, chain_signature,
-    curve_points_table,
-    curve_summary, curve_svg, curve_table, learning_curve, policy_name, same_chain,
-    steps_to_working,
+    curve_points_table, curve_summary, curve_svg, curve_table, learning_curve, policy_name,
+    same_chain, steps_to_working,
 };
 pub use error::{ScenarioError, Style};
 pub use explore::{Exploration, ExploreOptions, Policy, explore, schema_of};
@@ -44,7 +43,8 @@ pub use layouts::{
     random_layout, random_layouts,
 };
 pub use learning::{
-    diff_files, exploration_files, learn_files, learn_report, model_ron, schema_path_for,
+    ExplorationFiles, diff_files, exploration_files, learn_files, learn_report, model_ron,
+    schema_path_for,
 };
 pub use qcm_agent::{ChainEntry, fold_corrections};
 pub use qcm_learn::LearnOptions;

@@ -256,7 +256,7 @@ fn report_of(
     sim_seconds: f64,
     reference_steps: Option<u64>,
 ) -> (Report, Vec<usize>) {
-    let (folded, map) = fold_corrections(&done.chain);
+    let folded = fold_corrections(&done.chain);
     let report = Report {
         scenario: scenario.file.spec.name.clone(),
         model: scenario.model.name.clone(),
@@ -266,11 +266,11 @@ fn report_of(
         sim_seconds,
         reference_steps,
         plan: plain_plan(&done.chain),
-        chain: folded,
+        chain: folded.entries,
         full_chain: done.chain,
         why_not: done.why_not,
     };
-    (report, map)
+    (report, folded.entry_of)
 }
 
 /// The plan in plain language: the distinct explanations of a chain, in order of first

@@ -16,7 +16,8 @@ fn the_same_seed_gives_the_same_trace_bytes_and_another_seed_another_trace() {
             let mut options = ExploreOptions::new(1500, policy);
             options.seed = seed;
             options.episode_steps = 1000;
-            exploration_files(&explore(&scenario, &options, &mut |_| {}).expect("explores")).0
+            exploration_files(&explore(&scenario, &options, &mut |_| {}).expect("explores"))
+                .trace_csv
         };
         let (a, b) = (trace(3), trace(3));
         assert_eq!(a, b, "{policy:?}");
