@@ -44,9 +44,18 @@ impl Scenario {
                 model: model_path.clone(),
                 message: e.to_string(),
             })?;
-        let model = qcm_model::load_str(&model_source, &model_path)?;
-        let model_spec = qcm_model::parse_spec(&model_source, &model_path)?;
-        Scenario::bind(file, model_path, &model_source, model, model_spec)
+        Scenario::from_source(file, &model_source)
+    }
+
+    /// [`Scenario::load`] without the file system: a parsed scenario file
+    /// ([`ScenarioFile::parse`]) and the text of the model it names, which the caller read from
+    /// [`ScenarioFile::model_path`] (or has at hand, as the fuzz targets do). The same checks,
+    /// the same errors.
+    pub fn from_source(file: ScenarioFile, model_source: &str) -> Result<Scenario, ScenarioError> {
+        let model_path = file.model_path();
+        let model = qcm_model::load_str(model_source, &model_path)?;
+        let model_spec = qcm_model::parse_spec(model_source, &model_path)?;
+        Scenario::bind(file, model_path, model_source, model, model_spec)
     }
 
     /// The same scenario with another model (a learned one, say): the goal and the control
