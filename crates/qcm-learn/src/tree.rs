@@ -72,6 +72,7 @@ use qcm_algebra::{Sign, SignSet};
 use crate::samples::Samples;
 
 mod barrier;
+mod blur;
 
 /// How many bits above the shortest code a cut may cost and still be a likely place for a
 /// border: `1.92 / ln 2`, the 95% likelihood interval of one parameter (`χ²₁ = 3.84`).
@@ -277,6 +278,7 @@ pub fn grow(
         };
         grower.node(lists, Vec::new(), 0);
         grower.refine();
+        grower.unblur();
         if options.barriers && !options.events {
             grower.barriers(target);
         }

@@ -711,3 +711,52 @@ fn an_explorer_that_merely_turns_back_makes_no_barrier() {
     let d_x = relation(&learned, "d_x");
     assert!(!contexts(d_x).contains(&"g".to_owned()), "{d_x:#?}");
 }
+
+const BLURRED: &str = r#"(name: "blurred", actions: [(name: "u")],
+    states: [(name: "c", min: -1.0, max: 1.0), (name: "y", min: -100.0, max: 100.0)])"#;
+
+/// Gaussian noise by the Box-Muller transform.
+fn gauss(rng: &mut Rng, sigma: f64) -> f64 {
+    let (a, b) = (rng.next().max(1e-12), rng.next());
+    sigma * (-2.0 * a.ln()).sqrt() * (std::f64::consts::TAU * b).cos()
+}
+
+#[test]
+fn a_landmark_blurred_by_sensor_noise_is_one_landmark_whose_uncertainty_covers_its_error() {
+    // y follows u where c < 0.3 and goes against it above; the sensor reads c with noise
+    // (sigma 0.03), which blurs the border, and 2% of y's changes come out with a random sign.
+    let sigma = 0.03;
+    for seed in [53, 59, 61, 67] {
+        blurred_landmark(sigma, seed);
+    }
+}
+
+fn blurred_landmark(sigma: f64, seed: u64) {
+    let mut rng = Rng(seed);
+    let learned = learn(
+        &schema(BLURRED),
+        &trace(&["u", "c", "y"], 4000, &mut rng, |rng| {
+            let (u, c) = (rng.sign(), rng.range(-1.0, 1.0));
+            let mut step = if c < 0.3 { 0.01 * u } else { -0.01 * u };
+            if rng.next() < 0.02 {
+                step = 0.01 * rng.sign();
+            }
+            let seen = (c + gauss(rng, sigma)).clamp(-1.0, 1.0);
+            (vec![u, seen, 0.0], vec![u, seen, step])
+        }),
+        &LearnOptions::default(),
+    )
+    .unwrap();
+    let d_y = relation(&learned, "d_y");
+    let marks: Vec<_> = d_y.landmarks.iter().filter(|l| l.var == "c").collect();
+    assert_eq!(marks.len(), 1, "seed {seed}: {:#?}", d_y.landmarks);
+    let mark = marks[0];
+    assert!(
+        (mark.value - 0.3).abs() <= mark.error,
+        "seed {seed}: the stated uncertainty {} does not cover the error {}",
+        mark.error,
+        (mark.value - 0.3).abs()
+    );
+    // Honest, not vacuous: no wider than a few standard deviations of the noise.
+    assert!(mark.error <= 4.0 * sigma, "{mark:?}");
+}
