@@ -746,7 +746,7 @@ fn blurred_landmark(sigma: f64, seed: u64) {
         }),
         &LearnOptions::default(),
     )
-    .unwrap();
+    .expect("learns");
     let d_y = relation(&learned, "d_y");
     let marks: Vec<_> = d_y.landmarks.iter().filter(|l| l.var == "c").collect();
     assert_eq!(marks.len(), 1, "seed {seed}: {:#?}", d_y.landmarks);
