@@ -427,15 +427,10 @@ mod tests {
         }
     }
 
+    /// Any set of signs, the empty one included.
     fn sign_set() -> impl Strategy<Value = SignSet> {
-        (0u8..8).prop_map(|bits| {
-            Sign::ALL
-                .into_iter()
-                .enumerate()
-                .filter(|(i, _)| bits & (1 << i) != 0)
-                .map(|(_, s)| s)
-                .collect()
-        })
+        prop::collection::vec(prop::sample::select(Sign::ALL.to_vec()), 0..=3)
+            .prop_map(|signs| signs.into_iter().collect())
     }
 
     fn axis() -> impl Strategy<Value = Axis> {
