@@ -3,8 +3,8 @@
 use std::path::{Path, PathBuf};
 
 use qcm_scenario::compare::{
-    CompareOptions, Method, compare, compare_svg, compare_table, dyna_grid, goal_suite, grid_best,
-    grid_progress_per_run, grid_search, grid_table, rl_grid,
+    CompareOptions, Method, compare, compare_runs_table, compare_svg, compare_table, dyna_grid,
+    goal_suite, grid_best, grid_progress_per_run, grid_search, grid_table, rl_grid,
 };
 
 use crate::{BadInput, refuse_inputs, say, seed_list, write};
@@ -29,6 +29,9 @@ pub(crate) struct CompareArgs {
     /// The goal suite (default: the folder `goals` beside the scenario, if there is one).
     #[arg(long, value_name = "DIR")]
     goals: Option<PathBuf>,
+    /// Also print every run's row (method and seed) after the table.
+    #[arg(long)]
+    runs: bool,
     /// Draw success against environment steps for each method (log axis) as SVG to this file.
     #[arg(long, value_name = "FILE")]
     svg: Option<PathBuf>,
@@ -132,6 +135,10 @@ pub(crate) fn run(args: CompareArgs) -> Result<(), BadInput> {
         goals_dir.map_or("nowhere".to_owned(), |d| d.display().to_string())
     ));
     say(&compare_table(&runs, &options));
+    if args.runs {
+        say("\n");
+        say(&compare_runs_table(&runs));
+    }
     if let Some(file) = &args.svg {
         write(file, &compare_svg(&runs), "drawing")?;
     }

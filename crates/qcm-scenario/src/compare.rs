@@ -134,13 +134,15 @@ pub struct Baseline {
 }
 
 impl Baseline {
-    /// Q-learning as [`compare`] runs it by default: the best of the grid ([`rl_grid`]), whose
-    /// measurement the README gives.
+    /// Q-learning as [`compare`] runs it by default: the best of the grid ([`rl_grid`], 10,000,000
+    /// steps on seeds 101 to 103, in the README): learning rate 0.5, ε from 1 to 0.05 over the
+    /// first 60% of the budget, discount 0.999 per decision, coarse bins, decisions held 30
+    /// steps (half a simulated second).
     pub fn q_learning() -> Baseline {
         Baseline {
             options: RlOptions {
                 learning_rate: 0.5,
-                discount: 0.99,
+                discount: 0.999,
                 hold_steps: 30,
                 ..RlOptions::q_learning()
             },
@@ -902,9 +904,45 @@ pub fn compare_table(runs: &[CompareRun], options: &CompareOptions) -> String {
     out
 }
 
-/// The median share of the start poses completed at each checkpoint of one method, over its
-/// seeds, in checkpoint order.
-fn median_curve(mine: &[&CompareRun]) -> Vec<(u64, f64)> {
+/// Every run as a Markdown table, one row per method and seed: first success, 90% of the start
+/// poses, working model (each the steps, or `-` within the budget), the start poses at the last
+/// checkpoint, the new layouts and goals, the learning time.
+pub fn compare_runs_table(runs: &[CompareRun]) -> String {
+    let mut out = String::from(
+        "| method | seed | first success | 90% of start poses | working model | start poses at the end | new layouts | new goals | learning (s) |\n|---|---|---|---|---|---|---|---|---|\n",
+    );
+    let steps = |s: Option<u64>| s.map_or("-".to_owned(), grouped);
+    for r in runs {
+        let last = r
+            .points
+            .last()
+            .map_or((0, 0), |p| (p.n_completed, p.n_poses));
+        let _ = writeln!(
+            out,
+            "| {} | {} | {} | {} | {} | {}/{} | {}/{} | {}/{} | {:.1} |",
+            r.method.name(),
+            r.seed,
+            steps(r.first_success),
+            steps(r.to_90),
+            match r.method {
+                Method::QLearning | Method::DynaQ => "n/a".to_owned(),
+                _ => steps(r.working),
+            },
+            last.0,
+            last.1,
+            r.layouts.0,
+            r.layouts.1,
+            r.goals.0,
+            r.goals.1,
+            r.learn_s
+        );
+    }
+    out
+}
+
+/// The mean share of the start poses completed at each checkpoint of one method, over its
+/// seeds, in checkpoint order. (The mean, not the median: one seed in five that gets there shows.)
+fn mean_curve(mine: &[&CompareRun]) -> Vec<(u64, f64)> {
     let mut steps: Vec<u64> = mine
         .iter()
         .flat_map(|r| r.points.iter().map(|p| p.steps))
@@ -923,19 +961,19 @@ fn median_curve(mine: &[&CompareRun]) -> Vec<(u64, f64)> {
                         .map(ComparePoint::share)
                 })
                 .collect();
-            (s, median_by(&shares, |&x| x).unwrap_or(0.0))
+            (s, shares.iter().sum::<f64>() / shares.len().max(1) as f64)
         })
         .collect()
 }
 
-/// The comparison drawn as SVG: environment steps on a log x axis, the median share of the
+/// The comparison drawn as SVG: environment steps on a log x axis, the mean share of the
 /// start poses completed on the y axis, one line per method with its own colour and dash (the
 /// hand-written model, which learns nothing, as a level across the plot), a legend and axis
 /// labels; each point's tooltip gives the numbers.
 pub fn compare_svg(runs: &[CompareRun]) -> String {
     let curves: Vec<(Method, Vec<(u64, f64)>)> = methods_of(runs)
         .into_iter()
-        .map(|m| (m, median_curve(&runs_of(runs, m))))
+        .map(|m| (m, mean_curve(&runs_of(runs, m))))
         .collect();
     let decades: Vec<f64> = curves
         .iter()
@@ -950,7 +988,9 @@ pub fn compare_svg(runs: &[CompareRun]) -> String {
         .and_then(|r| r.points.first())
         .map_or(0, |p| p.n_poses);
     let mut out = chart.begin(
-        &format!("Success from {n_poses} random start poses against environment steps (median over seeds)"),
+        &format!(
+            "Success from {n_poses} random start poses against environment steps (mean over seeds)"
+        ),
         "environment steps (log scale; qcm: exploration steps; 60 per simulated second)",
         "start poses completed",
     );
@@ -973,7 +1013,7 @@ pub fn compare_svg(runs: &[CompareRun]) -> String {
         if *method != Method::HandWritten {
             for &(s, share) in curve {
                 let title = format!(
-                    "{} at {} steps: {:.0}% of the start poses (median)",
+                    "{} at {} steps: {:.0}% of the start poses (mean over seeds)",
                     method.name(),
                     grouped(s),
                     100.0 * share

@@ -2,7 +2,9 @@
 //! numbers on one thread and on several, an SVG line per method.
 
 use qcm_scenario::Scenario;
-use qcm_scenario::compare::{CompareOptions, CompareRun, compare, compare_svg, compare_table};
+use qcm_scenario::compare::{
+    CompareOptions, CompareRun, compare, compare_runs_table, compare_svg, compare_table,
+};
 use qcm_scenario::{Policy, WORKING_LAYOUTS};
 
 fn scenario(path: &str) -> Scenario {
@@ -92,6 +94,13 @@ fn a_tiny_comparison_has_one_row_per_method_and_the_same_numbers_on_any_threads(
     assert!(
         table.contains("not within 20,000"),
         "a baseline this short never gets there:\n{table}"
+    );
+
+    let per_run = compare_runs_table(&runs);
+    assert_eq!(
+        per_run.lines().count(),
+        2 + runs.len(),
+        "a header and one row per run"
     );
 
     let svg = compare_svg(&runs);
