@@ -4,14 +4,11 @@
 use qcm_model::{Model, VarId};
 use qcm_world::World;
 
-/// A model bound to a world.
+/// A model bound to a world, built only by [`Binding::new`], which checks every name.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Binding {
-    /// For each observed variable of the model: its index in [`World::sense`].
-    pub observed: Vec<(VarId, usize)>,
-    /// For each action of the world, in its order: the model's action variable that sets it, if
-    /// the model has one by that name (a world action the model does not name stays idle).
-    pub actions: Vec<Option<VarId>>,
+    pub(crate) observed: Vec<(VarId, usize)>,
+    pub(crate) actions: Vec<Option<VarId>>,
 }
 
 /// A model and a world that do not fit together.
@@ -37,6 +34,17 @@ pub enum BindError {
 }
 
 impl Binding {
+    /// For each observed variable of the model: its index in [`World::sense`].
+    pub fn observed(&self) -> &[(VarId, usize)] {
+        &self.observed
+    }
+
+    /// For each action of the world, in its order: the model's action variable that sets it, if
+    /// the model has one by that name (a world action the model does not name stays idle).
+    pub fn actions(&self) -> &[Option<VarId>] {
+        &self.actions
+    }
+
     /// Binds every observed variable and every action variable of `model` to `world` by name.
     pub fn new(model: &Model, world: &impl World) -> Result<Binding, BindError> {
         let names = world.observed();
