@@ -1,9 +1,9 @@
 //! The closed loop over a world: sense, plan, choose one sign per action variable, act, and
 //! record the subgoal chain.
 
-use qcm_drive::{Controller, Persistence};
+use qcm_drive::{Choice, Controller, Persistence};
 use qcm_model::{Model, VarId};
-use qcm_plan::{Goal, PlanOptions, Planner, State, explain, why_not};
+use qcm_plan::{Goal, Plan, PlanOptions, Planner, Replanner, State, explain, why_not};
 use qcm_world::World;
 
 use crate::bind::Binding;
@@ -19,6 +19,10 @@ pub struct AgentOptions {
     pub persistence: Persistence,
     /// Steps after which the run stops and fails (default 3000).
     pub max_steps: u64,
+    /// Whether a plan is reused while the abstract state stays the same (default `true`; see
+    /// [`Replanner`]): the run is the same either way, `false` plans in full at every step (the
+    /// reference, and the speed it is measured against).
+    pub reuse_plans: bool,
 }
 
 impl Default for AgentOptions {
@@ -27,6 +31,7 @@ impl Default for AgentOptions {
             plan: PlanOptions::default(),
             persistence: Persistence::default(),
             max_steps: 3000,
+            reuse_plans: true,
         }
     }
 }
@@ -78,6 +83,10 @@ pub struct AgentRun {
 ///
 /// A missing observation is planned with its last value (the world said nothing new); while a
 /// value has never been seen, the agent waits (every action idle) for it.
+///
+/// The plan is made again only when the abstract state changes ([`Replanner`]), and only as far
+/// as the controllers read it: the choices, and so the run, are those of planning every step
+/// ([`AgentOptions::reuse_plans`]).
 pub fn run<W: World>(
     world: &mut W,
     binding: &Binding,
@@ -91,12 +100,24 @@ pub fn run<W: World>(
         plan_options.step_s = Some(world.step_s());
     }
     let planner = Planner::with_options(model, plan_options);
+    let mut replanner = Replanner::new(&planner, goal);
     let actions: Vec<Option<VarId>> = binding.actions.clone();
     let mut controllers: Vec<Option<Controller>> = actions
         .iter()
         .map(|a| a.map(|id| Controller::new(id, options.persistence)))
         .collect();
-    let mut last: Vec<Option<f64>> = vec![None; model.variables().len()];
+    // The state planned with: every observed value's last report (none until the first).
+    let mut state = State::from_fn(model, |_| None);
+    // The controllers as they were before choosing (to choose again from a whole plan), and
+    // whether each chose last time (had a choice it may keep).
+    let mut saved = controllers.clone();
+    let mut had_choice = vec![false; controllers.len()];
+    let choose = |controllers: &mut [Option<Controller>], plan: &Plan| -> Vec<Option<Choice>> {
+        controllers
+            .iter_mut()
+            .map(|c| c.as_mut().and_then(|c| c.choose(model, plan)))
+            .collect()
+    };
     let mut chain: Vec<ChainEntry> = Vec::new();
     let mut last_var: Option<VarId> = None;
     let mut steps = 0u64;
@@ -107,7 +128,7 @@ pub fn run<W: World>(
         let mut missing = false;
         for (id, index) in &binding.observed {
             match sensed.get(*index).copied().flatten() {
-                Some(value) => last[id.index()] = Some(value),
+                Some(value) => state.set(*id, value),
                 None => missing = true,
             }
         }
@@ -117,7 +138,7 @@ pub fn run<W: World>(
         if binding
             .observed
             .iter()
-            .any(|(id, _)| last[id.index()].is_none())
+            .any(|(id, _)| state.get(*id).is_none())
         {
             if steps >= options.max_steps {
                 break Outcome::BudgetSpent;
@@ -127,8 +148,14 @@ pub fn run<W: World>(
             on_step(world, chain.len().checked_sub(1));
             continue;
         }
-        let state = State::from_fn(model, |name| model.id(name).and_then(|id| last[id.index()]));
-        let plan = planner.plan(goal, &state);
+        let fresh;
+        let (mut plan, complete) = if options.reuse_plans {
+            let known = replanner.known(&state);
+            (known.plan, known.complete)
+        } else {
+            fresh = planner.plan(goal, &state);
+            (&fresh, true)
+        };
         if plan.attained {
             break Outcome::Attained;
         }
@@ -138,10 +165,29 @@ pub fn run<W: World>(
         if world.episode_over() {
             break Outcome::EpisodeOver;
         }
-        let choices: Vec<_> = controllers
-            .iter_mut()
-            .map(|c| c.as_mut().and_then(|c| c.choose(model, &plan)))
-            .collect();
+        saved.clone_from(&controllers);
+        let mut choices = choose(&mut controllers, plan);
+        // Of a plan known only by its first proposals, a controller's choice stands when it kept
+        // its last proposal (the first that matches, so one among them) or took the first one
+        // with no last choice to keep (Off keeps none); otherwise the whole plan is needed.
+        let stands = |c: &Option<Choice>, had: &bool| {
+            c.as_ref()
+                .is_some_and(|c| c.persisted || options.persistence == Persistence::Off || !had)
+        };
+        if !complete
+            && !choices
+                .iter()
+                .zip(&had_choice)
+                .all(|(c, had)| stands(c, had))
+        {
+            controllers.clone_from(&saved);
+            plan = replanner.plan(&state);
+            choices = choose(&mut controllers, plan);
+        }
+        for (had, c) in had_choice.iter_mut().zip(&choices) {
+            *had = c.is_some();
+        }
+        let signs: Vec<_> = choices.iter().map(|c| c.as_ref().map(|c| c.sign)).collect();
         let first = choices.iter().flatten().next();
         if first.is_none() && !plan.blocked.is_empty() && plan.waiting.is_empty() {
             why = plan.blocked.iter().map(|b| why_not(model, b)).collect();
@@ -153,8 +199,8 @@ pub fn run<W: World>(
             let chosen = || {
                 actions
                     .iter()
-                    .zip(&choices)
-                    .filter_map(|(a, c)| Some((model.name((*a)?), c.as_ref()?.sign)))
+                    .zip(&signs)
+                    .filter_map(|(a, s)| Some((model.name((*a)?), (*s)?)))
             };
             match chain.last_mut() {
                 // A range and then the tighter target inside it on the same variable, with the
@@ -184,7 +230,6 @@ pub fn run<W: World>(
             }
             last_var = Some(active.var());
         }
-        let signs: Vec<_> = choices.iter().map(|c| c.as_ref().map(|c| c.sign)).collect();
         world.step(&signs);
         steps += 1;
         on_step(world, chain.len().checked_sub(1));
@@ -195,5 +240,55 @@ pub fn run<W: World>(
         chain,
         why_not: why,
         n_missing,
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+    use qcm_plan::{Subgoal, Target};
+    use qcm_tank::{Tank, TankParams, TankSetup};
+
+    /// The loop that reuses plans takes the steps and writes the chain that planning every step
+    /// does, from many starts of the tank, for goals on one and on both of its values.
+    #[test]
+    fn reusing_plans_changes_no_run() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/tank.ron");
+        let model = qcm_model::load_file(path).unwrap();
+        let approx = |name, value, tolerance| {
+            Subgoal::new(&model, name, Target::Approx { value, tolerance }).unwrap()
+        };
+        let goals = [
+            Goal(vec![approx("level", 0.8, 0.01)]),
+            Goal(vec![approx("temp", 45.0, 1.0)]),
+            Goal(vec![approx("level", 0.8, 0.01), approx("temp", 45.0, 1.0)]),
+            Goal(vec![approx("level", 0.2, 0.01), approx("temp", 30.0, 1.0)]),
+        ];
+        let mut n_runs = 0;
+        for goal in &goals {
+            for level_m in [0.1, 0.35, 0.5, 0.9] {
+                for temp_c in [20.0, 40.0, 60.0] {
+                    let setup = TankSetup { level_m, temp_c };
+                    let tank = Tank::new(TankParams::default(), setup).unwrap();
+                    let binding = Binding::new(&model, &tank).unwrap();
+                    let runs: Vec<AgentRun> = [true, false]
+                        .into_iter()
+                        .map(|reuse_plans| {
+                            let options = AgentOptions {
+                                reuse_plans,
+                                ..AgentOptions::default()
+                            };
+                            let mut tank = tank.clone();
+                            run(&mut tank, &binding, &model, goal, &options, |_, _| {})
+                        })
+                        .collect();
+                    let (reused, every) = (&runs[0], &runs[1]);
+                    assert_eq!(reused, every, "{goal:?} from {setup:?}");
+                    n_runs += usize::from(every.steps > 10);
+                }
+            }
+        }
+        assert!(n_runs > 20, "too few runs took steps: {n_runs}");
     }
 }

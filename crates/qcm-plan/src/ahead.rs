@@ -2,26 +2,54 @@
 //! in its region.
 
 use qcm_algebra::{Condition, Sign};
-use qcm_model::{RegionIdx, Relation, VarId};
+use qcm_model::{RegionIdx, RelId, Relation, VarId};
 
 use crate::plan::{Link, Plan, State, Via, Walk};
 use crate::planner::{Planner, nearest_sign};
 
 impl<'m> Planner<'m> {
-    /// The conditions of the region the chain is entering: that of its last link reached
-    /// through getContext or the look-ahead (none when it enters no region).
-    pub(crate) fn entering(&self, chain: &[Link]) -> &'m [(VarId, Condition)] {
-        chain
+    /// The region the chain is entering: that of its last link reached through getContext or
+    /// the look-ahead (none when it enters no region).
+    pub(crate) fn entering(&self, chain: &[Link]) -> Option<(RelId, RegionIdx)> {
+        chain.iter().rev().find_map(|l| match l.via {
+            Via::Context { relation, region }
+            | Via::Ahead {
+                relation, region, ..
+            } => Some((relation, region)),
+            _ => None,
+        })
+    }
+
+    /// How far each of `rows` (of `relation` in its active `region`) gets: its declared rate (1
+    /// where the model declares none for every row) times the room it leaves in its own region
+    /// and in the region the chain is `entering` (a row that meets one condition of it by
+    /// breaking another helps nothing).
+    pub(crate) fn rooms(
+        &self,
+        relation: &Relation,
+        region: RegionIdx,
+        rows: &[Vec<Sign>],
+        entering: Option<(RelId, RegionIdx)>,
+        state: &Walk<'_>,
+    ) -> Vec<f64> {
+        let own = relation.region(region);
+        let rates: Option<Vec<f64>> = rows
             .iter()
-            .rev()
-            .find_map(|l| match l.via {
-                Via::Context { relation, region }
-                | Via::Ahead {
-                    relation, region, ..
-                } => self.model.relation(relation).region(region),
-                _ => None,
+            .map(|row| own.and_then(|r| r.rate(row)).map(|r| r.per_s))
+            .collect();
+        let own = own.map_or(&[][..], |r| r.when.conditions.as_slice());
+        let entering = entering
+            .and_then(|(relation, region)| self.model.relation(relation).region(region))
+            .map_or(&[][..], |r| r.when.conditions.as_slice());
+        rows.iter()
+            .enumerate()
+            .map(|(j, row)| {
+                let rate = rates.as_ref().map_or(1.0, |r| r[j]);
+                rate * self
+                    .room(own, relation, row, state)
+                    .min(self.room(entering, relation, row, state))
             })
-            .map_or(&[], |r| r.when.conditions.as_slice())
+            .collect()
     }
 
     /// Looking ahead along a value's own axis: moving from `from` to `to`, the value passes the

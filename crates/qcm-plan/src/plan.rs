@@ -1,10 +1,13 @@
 //! What the planner returns: plans, proposals with their chains, blocked branches and why, and
 //! the state and options the traversal reads.
 
+use std::cell::RefCell;
+
 use qcm_algebra::Sign;
 use qcm_model::{Model, RegionIdx, RelId, VarId};
 
 use crate::goal::{Subgoal, Target};
+use crate::replan::Guard;
 
 /// Current values of the observed variables, indexed by [`VarId::index`].
 #[derive(Debug, Clone, PartialEq, Default)]
@@ -36,11 +39,28 @@ impl State {
 }
 
 /// One traversal's inputs: the state, and the goal states that a subgoal must not break for
-/// good. It reads as the state.
+/// good. It reads as the state. While a [`crate::Replanner`] plans, every reading of the state
+/// that is not a function of the state's cells is recorded in `guards`.
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Walk<'a> {
     pub(crate) state: &'a State,
     pub(crate) goal: &'a [Subgoal],
+    pub(crate) guards: Option<&'a RefCell<Vec<(usize, Guard)>>>,
+}
+
+impl Walk<'_> {
+    /// Records a guard when guards are being recorded, with the number of proposals the plan
+    /// held when it was read (none of those depends on it); a guard read again is kept where it
+    /// was first read.
+    pub(crate) fn record(&self, plan: &Plan, guard: impl FnOnce() -> Guard) {
+        if let Some(guards) = self.guards {
+            let guard = guard();
+            let mut guards = guards.borrow_mut();
+            if !guards.iter().any(|(_, g)| *g == guard) {
+                guards.push((plan.proposals.len(), guard));
+            }
+        }
+    }
 }
 
 impl std::ops::Deref for Walk<'_> {

@@ -1,11 +1,14 @@
 //! The reverse-graph traversal (the paper's Algorithms 1 and 2, as section 5.1 describes them).
 
+use std::cell::RefCell;
+
 use qcm_algebra::{Condition, Sign, SignSet};
 use qcm_model::{Model, RegionIdx, VarId, VarKind};
 
 use crate::ahead::goes_all_the_way;
 use crate::goal::{Goal, Subgoal, Target, remaining};
 use crate::plan::{Link, Plan, PlanOptions, Proposal, Reason, State, Via, Walk};
+use crate::replan::{Guard, pairwise, reached};
 
 /// The reverse-graph planner over one model.
 ///
@@ -87,6 +90,17 @@ impl<'m> Planner<'m> {
     /// goal state the model could not restore afterwards: such goals conflict, and the branch
     /// is reported as [`Reason::Conflict`].
     pub fn plan(&self, goal: &Goal, state: &State) -> Plan {
+        self.plan_recording(goal, state, None)
+    }
+
+    /// [`Self::plan`], recording in `guards` every reading of the state that the state's cells
+    /// do not decide (see [`crate::Replanner`]).
+    pub(crate) fn plan_recording(
+        &self,
+        goal: &Goal,
+        state: &State,
+        guards: Option<&RefCell<Vec<(usize, Guard)>>>,
+    ) -> Plan {
         let mut plan = Plan {
             attained: true,
             ..Plan::default()
@@ -94,11 +108,12 @@ impl<'m> Planner<'m> {
         let walk = Walk {
             state,
             goal: &goal.0,
+            guards,
         };
         let latched = goal.0.iter().filter(|g| self.cannot_undo(g));
         let rest = goal.0.iter().filter(|g| !self.cannot_undo(g));
         for goal_state in latched.chain(rest) {
-            if self.holds(goal_state, state) {
+            if self.holds_in(goal_state, &walk, &plan) {
                 continue;
             }
             plan.attained = false;
@@ -118,6 +133,36 @@ impl<'m> Planner<'m> {
             && state
                 .get(subgoal.var)
                 .is_some_and(|x| remaining(subgoal.target, x, var.angle).is_none())
+    }
+
+    /// [`Self::holds`] within a traversal, recorded as a guard.
+    pub(crate) fn holds_in(&self, subgoal: &Subgoal, state: &Walk<'_>, plan: &Plan) -> bool {
+        let holds = self.holds(subgoal, state);
+        state.record(plan, || Guard::Holds {
+            subgoal: *subgoal,
+            holds,
+        });
+        holds
+    }
+
+    /// How far the current value of `var` is from `target` (see [`remaining`]) within a
+    /// traversal, recorded as a guard: what the traversal reads of it (the step's sign, where it
+    /// ends) is what the guard checks.
+    pub(crate) fn remaining_in(
+        &self,
+        var: VarId,
+        target: Target,
+        current: f64,
+        state: &Walk<'_>,
+        plan: &Plan,
+    ) -> Option<f64> {
+        let step = remaining(target, current, self.model.var(var).angle);
+        state.record(plan, || Guard::Remaining {
+            var,
+            target,
+            seen: reached(current, step),
+        });
+        step
     }
 
     /// Algorithm 2 (inverseGraph) from the last link of `chain`.
@@ -158,7 +203,8 @@ impl<'m> Planner<'m> {
                     plan.block(chain, Reason::NoValue { var: subgoal.var });
                     return;
                 };
-                let Some(step) = remaining(target, current, var.angle) else {
+                let Some(step) = self.remaining_in(subgoal.var, target, current, state, plan)
+                else {
                     return;
                 };
                 // A value set by an instantaneous relation is reached through its parents' values:
@@ -272,33 +318,17 @@ impl<'m> Planner<'m> {
             .map(|t| t.inverse(sign))
             .unwrap_or_default();
         if rows.len() > 1 {
-            // The row that gets furthest first: its declared rate (1 where the model declares
-            // none for every row) times the share of its region it still has ahead. A stable
-            // sort keeps the table's order among equals.
-            let rates: Option<Vec<f64>> = rows
-                .iter()
-                .map(|row| match region {
-                    RegionIdx::Listed(i) => relation.regions[i].rate(row).map(|r| r.per_s),
-                    RegionIdx::Otherwise => None,
-                })
-                .collect();
-            // Room in the row's own region, and in the region the chain is entering (a row
-            // that meets one condition of it by breaking another helps nothing).
-            let own: &[(VarId, Condition)] = match region {
-                RegionIdx::Listed(i) => &relation.regions[i].when.conditions,
-                RegionIdx::Otherwise => &[],
-            };
+            // The row that gets furthest first (see `rooms`). A stable sort keeps the table's
+            // order among equals.
             let entering = self.entering(chain);
-            let room: Vec<f64> = rows
-                .iter()
-                .enumerate()
-                .map(|(j, row)| {
-                    let rate = rates.as_ref().map_or(1.0, |r| r[j]);
-                    rate * self
-                        .room(own, relation, row, state)
-                        .min(self.room(entering, relation, row, state))
-                })
-                .collect();
+            let room = self.rooms(relation, region, &rows, entering, state);
+            state.record(plan, || Guard::Room {
+                relation: rel_id,
+                region,
+                rows: rows.clone(),
+                entering,
+                order: pairwise(&room),
+            });
             // Approaching a distance that declares a bearing, a row that turns the bearing fast
             // (swinging a carried load round) loses the straight line the reach rule faced
             // along: the rows that move the bearing least come first (by its declared rate
@@ -318,8 +348,11 @@ impl<'m> Planner<'m> {
             };
             // A row that moves the variable of a goal state that holds now would undo it: rows
             // that leave the attained goal states be come first.
-            let attained: Vec<&Subgoal> =
-                state.goal.iter().filter(|g| self.holds(g, state)).collect();
+            let attained: Vec<&Subgoal> = state
+                .goal
+                .iter()
+                .filter(|g| self.holds_in(g, state, plan))
+                .collect();
             let disturbs: Vec<bool> = rows
                 .iter()
                 .map(|row| {
@@ -384,7 +417,7 @@ impl<'m> Planner<'m> {
             let link = chain.iter().rev().find(|l| l.subgoal.var == x)?;
             let now = state.get(x)?;
             let var = self.model.var(x);
-            let step = remaining(link.subgoal.target, now, var.angle)?;
+            let step = self.remaining_in(x, link.subgoal.target, now, state, plan)?;
             (!var.angle).then_some((x, now, now + step))
         });
         // One pass: each yielding region's unmet conditions are computed once; the key puts

@@ -7,6 +7,7 @@ use qcm_model::{RegionIdx, Relation, VarId, wrap_deg};
 use crate::goal::{Subgoal, Target};
 use crate::plan::{Link, Plan, State, Via, Walk};
 use crate::planner::Planner;
+use crate::replan::Guard;
 
 impl<'m> Planner<'m> {
     /// Face before approaching (the anti-orbit rule, or the reach rule of
@@ -34,25 +35,56 @@ impl<'m> Planner<'m> {
         if desired != Sign::Minus || chain.iter().any(|l| l.subgoal.var == bearing) {
             return false;
         }
-        let Some(relation) = self.model.relation_for(change) else {
+        let Some(&last) = chain.last() else {
             return false;
         };
-        let Some(region) = relation.active(|k| state.get(k)) else {
+        let candidate = self.face_candidate(var, change, last, state.state);
+        let face = candidate.filter(|c| self.pays_to_face(c.var, change, state.state));
+        state.record(plan, || Guard::Face {
+            var,
+            change,
+            last,
+            candidate,
+            pays: face.is_some(),
+        });
+        let Some(face) = face else {
             return false;
         };
+        self.follow(chain, face, Via::AntiOrbit, state, plan);
+        true
+    }
+
+    /// The facing subgoal that [`Self::face_first`] would pursue before `var` (whose change is
+    /// `change`, whose bearing no link of the chain is about) is decreased from the chain's
+    /// `last` link, or `None` when facing is not needed; it is pursued only where it pays
+    /// ([`Self::pays_to_face`]). A function of the state alone.
+    pub(crate) fn face_candidate(
+        &self,
+        var: VarId,
+        change: VarId,
+        last: Link,
+        state: &State,
+    ) -> Option<Subgoal> {
+        let desired = Sign::Minus;
+        let bearing = self.model.var(var).bearing?;
+        let relation = self.model.relation_for(change)?;
+        let region = relation.active(|k| state.get(k))?;
         if !relation.table(region).is_some_and(|t| t.can_yield(desired)) {
-            return false;
+            return None;
         }
+        let state = &Walk {
+            state,
+            goal: &[],
+            guards: None,
+        };
         let tolerance = match self.options.anti_orbit_tolerance {
             Some(tolerance) => tolerance,
             None if self.options.reach => {
-                let Some(link) = chain.last() else {
-                    return false;
-                };
+                let link = &last;
                 // The offset of the point from the line is measured from the robot: of the
                 // distances that declare this bearing, the farthest is the robot's own (a point
                 // carried ahead of it, such as a held load, is nearer the target).
-                let Some(d) = std::iter::once(var)
+                let d = std::iter::once(var)
                     .chain(
                         self.bearing_of
                             .get(bearing.index())
@@ -61,14 +93,11 @@ impl<'m> Planner<'m> {
                             .copied(),
                     )
                     .filter_map(|k| state.get(k))
-                    .reduce(f64::max)
-                else {
-                    return false;
-                };
+                    .reduce(f64::max)?;
                 let reach = match link.subgoal.target {
                     Target::Approx { value, tolerance } => value + tolerance,
                     Target::Range(range) => range.max(),
-                    Target::Sign(_) => return false,
+                    Target::Sign(_) => return None,
                 };
                 // Where the distance is a condition of a region to enter that also bounds the
                 // bearing (the gripper reaches only what is ahead), the line must pass within
@@ -78,23 +107,21 @@ impl<'m> Planner<'m> {
                     None => reach,
                 };
                 if reach >= d {
-                    return false;
+                    return None;
                 }
                 // Accept a line that passes within the reach (or a bearing as fine as one
                 // control step can set); aim, when facing, at half the reach. The gap between
                 // the two is the hysteresis that keeps the robot from correcting every step.
                 let floor = (self.step_turn(bearing, state).unwrap_or(0.0) / 2.0)
                     .max(self.options.face_floor_deg);
-                let Some(now) = state.get(bearing) else {
-                    return false;
-                };
+                let now = state.get(bearing)?;
                 let off_line = d * wrap_deg(now).to_radians().sin().abs();
                 if off_line <= reach || wrap_deg(now).abs() <= floor {
-                    return false;
+                    return None;
                 }
                 (reach.max(0.0) / 2.0 / d).asin().to_degrees().max(floor)
             }
-            None => return false,
+            None => return None,
         };
         let face = Subgoal {
             var: bearing,
@@ -103,9 +130,21 @@ impl<'m> Planner<'m> {
                 tolerance,
             },
         };
-        if self.holds(&face, state) {
+        (!self.holds(&face, state)).then_some(face)
+    }
+
+    /// Whether turning `bearing` to face pays before decreasing the distance whose change is
+    /// `change`. A function of the state alone.
+    pub(crate) fn pays_to_face(&self, bearing: VarId, change: VarId, state: &State) -> bool {
+        let desired = Sign::Minus;
+        let Some(relation) = self.model.relation_for(change) else {
             return false;
-        }
+        };
+        let state = &Walk {
+            state,
+            goal: &[],
+            guards: None,
+        };
         // Facing pays only if the approach can go on once faced: where the state will be after
         // the turn (predicted from the declared rates; the state now where they are missing),
         // the approach must not undo a sign condition of its own region.
@@ -118,7 +157,8 @@ impl<'m> Planner<'m> {
         let faced = self.after_facing(bearing, reads, state);
         let at = Walk {
             state: faced.as_ref().unwrap_or(state.state),
-            goal: state.goal,
+            goal: &[],
+            guards: None,
         };
         let blocked_once_faced = relation.active(|k| at.get(k)).is_none_or(|faced_region| {
             let faced_rows = relation
@@ -130,11 +170,7 @@ impl<'m> Planner<'m> {
                     .iter()
                     .all(|row| self.may_break(relation, faced_region, row, &at))
         });
-        if blocked_once_faced {
-            return false;
-        }
-        self.follow(chain, face, Via::AntiOrbit, state, plan);
-        true
+        !blocked_once_faced
     }
 
     /// The largest bearing, in degrees, at which the region that `via` enters holds, when it

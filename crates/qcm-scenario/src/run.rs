@@ -254,6 +254,7 @@ fn agent_options(scenario: &Scenario, step_s: f64) -> AgentOptions {
         },
         persistence: control.persistence,
         max_steps: scenario.file.spec.max_steps,
+        reuse_plans: true,
     }
 }
 
