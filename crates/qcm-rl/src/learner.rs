@@ -360,4 +360,19 @@ impl Greedy<'_> {
         }
         Ok(Some(steps))
     }
+
+    /// Runs the policy once from each world (start pose) in turn, as [`Greedy::run`] with the
+    /// world's index as the seed of its ties, and returns the steps each took to the goal.
+    pub fn evaluate<W: World>(
+        &self,
+        worlds: impl IntoIterator<Item = W>,
+        goal: &impl Fn(&[f64]) -> bool,
+        max_steps: u64,
+    ) -> Result<Vec<Option<u64>>, RlError> {
+        worlds
+            .into_iter()
+            .enumerate()
+            .map(|(idx, world)| self.run(world, goal, max_steps, idx as u64))
+            .collect()
+    }
 }

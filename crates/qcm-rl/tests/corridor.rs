@@ -69,13 +69,14 @@ fn options(planning_updates: u32, seed: u64) -> RlOptions {
 
 /// Whether the greedy policy walks straight to the end from every cell.
 fn solved(trainer: &Trainer<Corridor>) -> bool {
-    (0..LENGTH).all(|x| {
-        let steps = trainer
-            .greedy()
-            .run(Corridor::at(x), &at_the_end, 100, u64::from(x))
-            .expect("runs");
-        steps == Some(u64::from(LENGTH - 1 - x))
-    })
+    let steps = trainer
+        .greedy()
+        .evaluate((0..LENGTH).map(Corridor::at), &at_the_end, 100)
+        .expect("runs");
+    let straight: Vec<Option<u64>> = (0..LENGTH)
+        .map(|x| Some(u64::from(LENGTH - 1 - x)))
+        .collect();
+    steps == straight
 }
 
 /// Real steps until the greedy policy is optimal from every cell, checked every 50 steps, or

@@ -463,17 +463,16 @@ fn rl_run(
                      check: &GoalCheck<'_>,
                      layouts: &[Layout]|
      -> Result<usize, ScenarioError> {
-        let mut n = 0;
-        for (idx, &layout) in layouts.iter().enumerate() {
-            let world = Task::world(scenario, layout)?;
-            let goal = |values: &[f64]| check.holds(values);
-            let steps = trainer
-                .greedy()
-                .run(world, &goal, scenario.file.spec.max_steps, idx as u64)
-                .map_err(rl_error)?;
-            n += usize::from(steps.is_some());
-        }
-        Ok(n)
+        let worlds: Vec<RobotWorld> = layouts
+            .iter()
+            .map(|&layout| Task::world(scenario, layout))
+            .collect::<Result<_, _>>()?;
+        let goal = |values: &[f64]| check.holds(values);
+        let steps = trainer
+            .greedy()
+            .evaluate(worlds, &goal, scenario.file.spec.max_steps)
+            .map_err(rl_error)?;
+        Ok(steps.iter().filter(|s| s.is_some()).count())
     };
     let checkpoints = CompareOptions {
         rl_budget: budget,
