@@ -221,8 +221,13 @@ pub(crate) fn record(
         chooser.reset(&mut rng);
         trace.start_episode();
         let episode_steps = options.episode_steps.min(options.steps - done);
+        // What the sensors report, a missing value carried over from the step before (at an
+        // episode's first step, the start the explorer set up); what is recorded is what the
+        // policy sees.
+        let mut last = world.observe();
         for _ in 0..=episode_steps {
-            let observation = world.observe();
+            let observation = world.sense().or_from(&last);
+            last = observation;
             let sign = chooser.choose(&observation, &mut rng, &trace);
             let mut row = Vec::with_capacity(columns.len());
             for id in model.actions() {
