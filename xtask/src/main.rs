@@ -71,6 +71,10 @@ enum Command {
         /// A context split must fix at least this many samples.
         #[arg(long, default_value_t = 3)]
         min_support: u32,
+        /// Read a value's change over this many steps (its least-squares slope while the
+        /// actions stay the same): more than 1 for sensors noisier than a step's motion.
+        #[arg(long, default_value_t = 1)]
+        window: usize,
     },
     /// For each policy and seed, explore, learn at checkpoints, and judge each learned model:
     /// working when it completes the scenario and at least 95% of the 200 random layouts (seed
@@ -188,11 +192,13 @@ fn main() -> ExitCode {
             noise,
             deadband,
             min_support,
+            window,
         } => {
             let options = qcm_scenario::LearnOptions {
                 noise,
                 deadband,
                 min_support,
+                window,
                 ..qcm_scenario::LearnOptions::default()
             };
             done(learn(&trace, schema, &out, options))

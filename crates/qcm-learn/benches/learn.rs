@@ -10,15 +10,13 @@
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
 use qcm_learn::{LearnOptions, Trace, learn};
 
-/// A small deterministic generator (xorshift), uniform in [0, 1).
-struct Rng(u64);
-
-impl Rng {
-    fn next(&mut self) -> f64 {
-        self.0 ^= self.0 << 13;
-        self.0 ^= self.0 >> 7;
-        self.0 ^= self.0 << 17;
-        (self.0 >> 11) as f64 / (1u64 << 53) as f64
+/// Numbers uniform in [0, 1) from a seed (xorshift).
+fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+    move || {
+        seed ^= seed << 13;
+        seed ^= seed >> 7;
+        seed ^= seed << 17;
+        (seed >> 11) as f64 / (1u64 << 53) as f64
     }
 }
 
@@ -30,10 +28,10 @@ fn trace(n: usize) -> Trace {
         "z".into(),
         "s".into(),
     ]);
-    let mut rng = Rng(0x9e3779b97f4a7c15);
+    let mut next = uniform(0x9e3779b97f4a7c15);
     for _ in 0..n {
-        let u = [-1.0, 0.0, 1.0][(rng.next() * 3.0) as usize % 3];
-        let (x, y, z) = (rng.next() * 2.0 - 1.0, rng.next(), rng.next());
+        let u = [-1.0, 0.0, 1.0][(next() * 3.0) as usize % 3];
+        let (x, y, z) = (next() * 2.0 - 1.0, next(), next());
         let step = if x < 0.3 { 0.01 * u } else { -0.01 * u };
         let fires = u > 0.0 && y > 0.9 && z < 0.1;
         trace.start_episode();
@@ -50,10 +48,10 @@ fn wide_trace(n_vars: usize, n: usize) -> Trace {
         .chain((1..n_vars).map(|i| format!("x{i}")))
         .collect();
     let mut trace = Trace::new(columns);
-    let mut rng = Rng(0x2545f4914f6cdd1d);
+    let mut next = uniform(0x2545f4914f6cdd1d);
     for _ in 0..n {
-        let u = [-1.0, 0.0, 1.0][(rng.next() * 3.0) as usize % 3];
-        let before: Vec<f64> = (1..n_vars).map(|_| rng.next()).collect();
+        let u = [-1.0, 0.0, 1.0][(next() * 3.0) as usize % 3];
+        let before: Vec<f64> = (1..n_vars).map(|_| next()).collect();
         let gate = before.get(1).copied().unwrap_or(0.0);
         let after = before.iter().enumerate().map(|(i, x)| {
             let sign = if i == 0 && gate > 0.5 { -1.0 } else { 1.0 };

@@ -31,6 +31,9 @@ pub struct LearnOptions {
     /// Each side of a context cut must hold at least this many samples (default 3); whether
     /// the cut is made is for the description-length criterion to say (see [`crate::tree`]).
     pub min_support: u32,
+    /// Rows over which a continuous value's change is read (default 1, the next row): more for
+    /// sensors noisier than what a value moves in one step (see [`crate::samples()`]).
+    pub window: usize,
     /// Deepest context split (default 8).
     pub max_depth: usize,
     /// Values of a continuous variable closer than this (in its units) are one value: no
@@ -45,6 +48,7 @@ impl Default for LearnOptions {
             noise: 0.05,
             event_noise: 0.25,
             min_support: 3,
+            window: 1,
             max_depth: 8,
             resolution: 1e-6,
         }
@@ -92,7 +96,7 @@ pub fn learn(
 ) -> Result<Learned, LearnError> {
     let mut skeleton = schema.without_relations();
     let model = Model::from_spec(&skeleton).map_err(LearnError::Schema)?;
-    let data = samples(&model, trace, options.deadband)?;
+    let data = samples(&model, trace, options.deadband, options.window)?;
     let mut relations = Vec::new();
     let mut reports = Vec::new();
     // Ties between equally good splits go to the variable first by name, so that the model does

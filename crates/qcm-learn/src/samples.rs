@@ -73,7 +73,23 @@ impl Samples {
 /// A change within `deadband` (in the variable's units per step) counts as zero; an angle's
 /// change is taken the short way round. Discrete variables change by whole signs, so their
 /// deadband is one half.
-pub fn samples(model: &Model, trace: &Trace, deadband: f64) -> Result<Samples, LearnError> {
+///
+/// `window` is for noisy sensors: with `window > 1`, the change of a continuous value at a row
+/// is the least-squares slope of its readings (per step) over up to `window` steps around it (as
+/// centred as can be), as far as the actions stay the same and the episode lasts (at least the
+/// next row). A sensor whose noise
+/// is larger than what the value moves in one step gives changes of random sign step by step;
+/// over a window the motion adds up and the noise averages out (the slope's error falls as
+/// `window^-1.5`). A slope within twice its standard error counts as zero, the sensor's noise
+/// estimated from the data (the spread of second differences while the actions stay the same).
+/// With `window = 1` (or 0) it is the plain difference to the next row.
+/// Discrete values (events) are always read step by step.
+pub fn samples(
+    model: &Model,
+    trace: &Trace,
+    deadband: f64,
+    window: usize,
+) -> Result<Samples, LearnError> {
     let column = |id: VarId| {
         trace
             .column(model.name(id))
@@ -104,11 +120,47 @@ pub fn samples(model: &Model, trace: &Trace, deadband: f64) -> Result<Samples, L
         n_episodes: trace.episodes.len(),
     };
     let step_s = trace.step_s.filter(|s| *s > 0.0).unwrap_or(1.0);
+    let tuple_of = |row: &[f64]| SignTuples::number(act_cols.iter().map(|&c| Sign::of(row[c])));
+    // Each continuous value's sensor noise, for the band within which a slope is zero.
+    let sigma: Vec<f64> = if window > 1 {
+        obs_cols
+            .iter()
+            .zip(&out.observed)
+            .map(|(&c, &id)| {
+                let var = model.var(id);
+                if var.kind == VarKind::Discrete {
+                    0.0
+                } else {
+                    noise_sigma(trace, c, var.angle, &tuple_of)
+                }
+            })
+            .collect()
+    } else {
+        vec![0.0; obs_cols.len()]
+    };
     for (e, episode) in trace.episodes.iter().enumerate() {
         let first = out.tuple.len();
-        for pair in episode.windows(2) {
+        for (k, pair) in episode.windows(2).enumerate() {
             let (now, next) = (&pair[0], &pair[1]);
-            let tuple = SignTuples::number(act_cols.iter().map(|&c| Sign::of(now[c])));
+            let tuple = tuple_of(now);
+            // The rows the change is read over: up to `window` steps around this one, as
+            // centred as the actions allow (while they stay the same).
+            let (back, span) = if window > 1 {
+                let end = (k + window).min(episode.len() - 1);
+                let ahead = 1
+                    + (k + 1..end)
+                        .take_while(|&r| tuple_of(&episode[r]) == tuple)
+                        .count();
+                let behind = (k.saturating_sub(window)..k)
+                    .rev()
+                    .take_while(|&r| tuple_of(&episode[r]) == tuple)
+                    .count();
+                let forward = ahead.min((window / 2).max(window - behind.min(window)));
+                let back = behind.min(window - forward);
+                (back, back + forward)
+            } else {
+                (0, 1)
+            };
             out.tuple.push(tuple as u32);
             for (j, (&c, &id)) in obs_cols.iter().zip(&out.observed).enumerate() {
                 let var = model.var(id);
@@ -116,8 +168,14 @@ pub fn samples(model: &Model, trace: &Trace, deadband: f64) -> Result<Samples, L
                 if var.angle {
                     delta = wrap_deg(delta);
                 }
+                if span > 1 && var.kind != VarKind::Discrete {
+                    delta = slope(&episode[k - back..=k - back + span], c, var.angle);
+                }
                 let band = if var.kind == VarKind::Discrete {
                     0.5
+                } else if span > 1 {
+                    // A slope within twice its standard error is no change.
+                    deadband.max(2.0 * sigma[j] * slope_error(span))
                 } else {
                     deadband
                 };
@@ -161,4 +219,56 @@ pub fn samples(model: &Model, trace: &Trace, deadband: f64) -> Result<Samples, L
         })
         .collect();
     Ok(out)
+}
+
+/// The least-squares slope per row of column `c` over `rows` (an angle unwrapped along the way).
+fn slope(rows: &[Vec<f64>], c: usize, angle: bool) -> f64 {
+    let mut value = rows[0][c];
+    let mut values = Vec::with_capacity(rows.len());
+    values.push(value);
+    for pair in rows.windows(2) {
+        let mut step = pair[1][c] - pair[0][c];
+        if angle {
+            step = wrap_deg(step);
+        }
+        value += step;
+        values.push(value);
+    }
+    let n = values.len() as f64;
+    let mean_t = (n - 1.0) / 2.0;
+    let mean_x = values.iter().sum::<f64>() / n;
+    let (mut num, mut den) = (0.0, 0.0);
+    for (t, x) in values.iter().enumerate() {
+        let dt = t as f64 - mean_t;
+        num += dt * (x - mean_x);
+        den += dt * dt;
+    }
+    if den > 0.0 { num / den } else { 0.0 }
+}
+
+/// The standard error of a least-squares slope over `span + 1` equally spaced readings, per unit
+/// of the readings' noise: `1 / sqrt(Σ (t - t̄)²)`.
+fn slope_error(span: usize) -> f64 {
+    let n = span as f64 + 1.0;
+    (12.0 / (n * (n * n - 1.0))).sqrt()
+}
+
+/// A robust estimate of a column's sensor noise: the median absolute second difference over
+/// rows whose actions stay the same (a smooth motion has almost none), scaled to a standard
+/// deviation (`1.4826 / sqrt(6)` for independent Gaussian noise).
+fn noise_sigma(trace: &Trace, c: usize, angle: bool, tuple_of: &impl Fn(&[f64]) -> usize) -> f64 {
+    let step = |a: f64, b: f64| if angle { wrap_deg(b - a) } else { b - a };
+    let mut second: Vec<f64> = trace
+        .episodes
+        .iter()
+        .flat_map(|episode| episode.windows(3))
+        .filter(|w| tuple_of(&w[0]) == tuple_of(&w[1]))
+        .map(|w| (step(w[1][c], w[2][c]) - step(w[0][c], w[1][c])).abs())
+        .collect();
+    if second.is_empty() {
+        return 0.0;
+    }
+    let mid = second.len() / 2;
+    let (_, median, _) = second.select_nth_unstable_by(mid, f64::total_cmp);
+    1.4826 * *median / 6f64.sqrt()
 }

@@ -760,3 +760,43 @@ fn blurred_landmark(sigma: f64, seed: u64) {
     // Honest, not vacuous: no wider than a few standard deviations of the noise.
     assert!(mark.error <= 4.0 * sigma, "{mark:?}");
 }
+
+#[test]
+fn a_window_reads_the_sign_of_a_motion_smaller_than_the_sensor_noise() {
+    // x follows u by 0.004 a step, read by a sensor with noise 0.01: step by step the change's
+    // sign is mostly noise; over a window of 12 steps the motion shows, and holding still
+    // reads as no change.
+    let mut trace = Trace::new(vec!["u".into(), "x".into()]);
+    let mut rng = Rng(71);
+    for _ in 0..60 {
+        trace.start_episode();
+        let mut x: f64 = rng.range(-0.5, 0.5);
+        let mut u = rng.sign();
+        for step in 0..200 {
+            if step % 40 == 0 {
+                u = rng.sign();
+            }
+            trace.push(vec![u, x + gauss(&mut rng, 0.01)]);
+            x = (x + 0.004 * u).clamp(-1.0, 1.0);
+        }
+    }
+    let table = |window: usize| {
+        let options = LearnOptions {
+            window,
+            ..LearnOptions::default()
+        };
+        let learned = learn(&schema(ONE_D), &trace, &options).expect("learns");
+        Sign::ALL.map(|s| output(&learned, "d_x", &[("x", 0.0)], &[s]))
+    };
+    let step_by_step = table(1);
+    assert!(
+        step_by_step
+            .iter()
+            .any(|out| out.as_deref().is_none_or(|o| o.len() > 1)),
+        "{step_by_step:?}"
+    );
+    assert_eq!(
+        table(12).map(|out| out.unwrap_or_default()),
+        ["-", "0", "+"].map(str::to_owned)
+    );
+}
