@@ -7,7 +7,8 @@
 //! - `guided`: a scripted tour of the interesting places, standing in for the paper's manual
 //!   guidance (look around, go to the object, try to carry it to the green location while the
 //!   wall stands, press the button, fetch the object again, bring it to the green location), with
-//!   random babbling between the legs. It reads the simulator's ground truth;
+//!   random babbling between the legs. It steers by the robot's own variables (the names and
+//!   the geometry of this world), from what the sensors report;
 //! - `curious`: see [`crate::curious`].
 
 use std::collections::VecDeque;
@@ -161,7 +162,7 @@ fn explore_process(
 
 /// Babbling in a world other than the robot's, with the generic agent explorer: `first` tells
 /// the world's variables and actions, `new_episode` builds each episode's world. Only `babble`
-/// explores such a world: the guided tour reads the robot simulator's ground truth, and the
+/// explores such a world: the guided tour steers by the robot's variables, and the
 /// curious explorer still speaks the robot simulator's types; `field` is where the scenario
 /// names the world, for the error.
 fn babble_elsewhere<W: qcm_world::World>(
