@@ -5,6 +5,7 @@ use qcm_algebra::{Condition, Sign};
 use qcm_model::{VarId, VarKind};
 
 use crate::goal::{Subgoal, Target};
+use crate::plan::Walk;
 use crate::planner::Planner;
 
 impl<'m> Planner<'m> {
@@ -45,33 +46,28 @@ impl<'m> Planner<'m> {
     pub(crate) fn breaks_for_good(
         &self,
         conditions: &[(VarId, Condition)],
-        goal: &[Subgoal],
+        walk: &Walk<'_>,
     ) -> Option<Subgoal> {
         conditions.iter().find_map(|(k, condition)| {
-            goal.iter().copied().find(|g| {
-                if g.var != *k {
-                    return false;
+            walk.goal_on(*k).find(|g| match (condition, g.target) {
+                (Condition::SignIn(signs), Target::Sign(want)) => {
+                    !signs.contains(want)
+                        && signs.iter().all(|s| {
+                            !self.can_change(*k, Sign::of(f64::from(want.value() - s.value())))
+                        })
                 }
-                match (condition, g.target) {
-                    (Condition::SignIn(signs), Target::Sign(want)) => {
-                        !signs.contains(want)
-                            && signs.iter().all(|s| {
-                                !self.can_change(*k, Sign::of(f64::from(want.value() - s.value())))
-                            })
-                    }
-                    (Condition::InRange(range), Target::Approx { value, tolerance }) => {
-                        let (lo, hi) = (value - tolerance, value + tolerance);
-                        let apart = hi < range.min() || lo > range.max();
-                        let back = Sign::of(value - range.nearest(value));
-                        apart && !self.model.var(*k).angle && !self.can_change(*k, back)
-                    }
-                    (Condition::InRange(range), Target::Range(want)) => {
-                        let apart = want.max() < range.min() || want.min() > range.max();
-                        let back = Sign::of(want.nearest(range.min()) - range.nearest(want.min()));
-                        apart && !self.model.var(*k).angle && !self.can_change(*k, back)
-                    }
-                    _ => false,
+                (Condition::InRange(range), Target::Approx { value, tolerance }) => {
+                    let (lo, hi) = (value - tolerance, value + tolerance);
+                    let apart = hi < range.min() || lo > range.max();
+                    let back = Sign::of(value - range.nearest(value));
+                    apart && !self.model.var(*k).angle && !self.can_change(*k, back)
                 }
+                (Condition::InRange(range), Target::Range(want)) => {
+                    let apart = want.max() < range.min() || want.min() > range.max();
+                    let back = Sign::of(want.nearest(range.min()) - range.nearest(want.min()));
+                    apart && !self.model.var(*k).angle && !self.can_change(*k, back)
+                }
+                _ => false,
             })
         })
     }

@@ -44,11 +44,49 @@ impl State {
 #[derive(Debug, Clone, Copy)]
 pub(crate) struct Walk<'a> {
     pub(crate) state: &'a State,
+    /// Values that stand in for the state's (a predicted state), the last of a variable first.
+    pub(crate) overlay: &'a [(VarId, f64)],
     pub(crate) goal: &'a [Subgoal],
+    /// The goal states that hold in `state`, in goal order.
+    pub(crate) attained: &'a [Subgoal],
+    /// Whether each goal state holds, in goal order.
+    pub(crate) holding: &'a [bool],
+    /// The goal states' variables and indices, sorted: the goal states on a variable.
+    pub(crate) by_var: &'a [(VarId, usize)],
     pub(crate) guards: Option<&'a RefCell<Vec<(usize, Guard)>>>,
 }
 
-impl Walk<'_> {
+impl<'a> Walk<'a> {
+    /// A walk of `state` with no goal and no guards.
+    pub(crate) fn of(state: &'a State) -> Walk<'a> {
+        Walk {
+            state,
+            overlay: &[],
+            goal: &[],
+            attained: &[],
+            holding: &[],
+            by_var: &[],
+            guards: None,
+        }
+    }
+
+    /// The value of a variable: the overlay's, else the state's.
+    pub(crate) fn get(&self, id: VarId) -> Option<f64> {
+        match self.overlay.iter().rev().find(|(k, _)| *k == id) {
+            Some((_, x)) => Some(*x),
+            None => self.state.get(id),
+        }
+    }
+
+    /// The goal states on `var`, in goal order.
+    pub(crate) fn goal_on(&self, var: VarId) -> impl Iterator<Item = Subgoal> + '_ {
+        let from = self.by_var.partition_point(|(k, _)| *k < var);
+        self.by_var[from..]
+            .iter()
+            .take_while(move |(k, _)| *k == var)
+            .map(|(_, i)| self.goal[*i])
+    }
+
     /// Records a guard when guards are being recorded, with the number of proposals the plan
     /// held when it was read (none of those depends on it); a guard read again is kept where it
     /// was first read.

@@ -105,10 +105,22 @@ impl<'m> Planner<'m> {
             attained: true,
             ..Plan::default()
         };
+        // What every branch asks of the goal, once: which goal states hold, and which are on
+        // a variable.
+        let holding: Vec<bool> = goal.0.iter().map(|g| self.holds(g, state)).collect();
+        let attained: Vec<Subgoal> = (goal.0.iter().zip(&holding))
+            .filter_map(|(g, h)| h.then_some(*g))
+            .collect();
+        let mut by_var: Vec<(VarId, usize)> =
+            goal.0.iter().enumerate().map(|(i, g)| (g.var, i)).collect();
+        by_var.sort_unstable();
         let walk = Walk {
-            state,
             goal: &goal.0,
+            attained: &attained,
+            holding: &holding,
+            by_var: &by_var,
             guards,
+            ..Walk::of(state)
         };
         let latched = goal.0.iter().filter(|g| self.cannot_undo(g));
         let rest = goal.0.iter().filter(|g| !self.cannot_undo(g));
@@ -348,11 +360,8 @@ impl<'m> Planner<'m> {
             };
             // A row that moves the variable of a goal state that holds now would undo it: rows
             // that leave the attained goal states be come first.
-            let attained: Vec<&Subgoal> = state
-                .goal
-                .iter()
-                .filter(|g| self.holds_in(g, state, plan))
-                .collect();
+            state.record(plan, || Guard::Holding(state.holding.to_vec()));
+            let attained = state.attained;
             let disturbs: Vec<bool> = rows
                 .iter()
                 .map(|row| {
@@ -430,7 +439,7 @@ impl<'m> Planner<'m> {
             .enumerate()
             .filter(|(_, r)| r.table.can_yield(sign))
             .filter(
-                |(_, r)| match self.breaks_for_good(&r.when.conditions, state.goal) {
+                |(_, r)| match self.breaks_for_good(&r.when.conditions, state) {
                     Some(goal) => {
                         conflict = Some(goal);
                         false

@@ -72,11 +72,7 @@ impl<'m> Planner<'m> {
         if !relation.table(region).is_some_and(|t| t.can_yield(desired)) {
             return None;
         }
-        let state = &Walk {
-            state,
-            goal: &[],
-            guards: None,
-        };
+        let state = &Walk::of(state);
         let tolerance = match self.options.anti_orbit_tolerance {
             Some(tolerance) => tolerance,
             None if self.options.reach => {
@@ -140,11 +136,7 @@ impl<'m> Planner<'m> {
         let Some(relation) = self.model.relation_for(change) else {
             return false;
         };
-        let state = &Walk {
-            state,
-            goal: &[],
-            guards: None,
-        };
+        let state = &Walk::of(state);
         // Facing pays only if the approach can go on once faced: where the state will be after
         // the turn (predicted from the declared rates; the state now where they are missing),
         // the approach must not undo a sign condition of its own region.
@@ -156,9 +148,8 @@ impl<'m> Planner<'m> {
             .map_or(&[][..], Vec::as_slice);
         let faced = self.after_facing(bearing, reads, state);
         let at = Walk {
-            state: faced.as_ref().unwrap_or(state.state),
-            goal: &[],
-            guards: None,
+            overlay: faced.as_deref().unwrap_or_default(),
+            ..*state
         };
         let blocked_once_faced = relation.active(|k| at.get(k)).is_none_or(|faced_region| {
             let faced_rows = relation
@@ -194,14 +185,15 @@ impl<'m> Planner<'m> {
 
     /// The state once `bearing` has been turned to 0 by the fastest row that turns it, predicted
     /// from the declared rates: each of the `needed` values that row moves (at its declared
-    /// rate) moves for as long as the turn takes; the others are left as they are. `None` when
-    /// the rates needed are not declared.
+    /// rate) moves for as long as the turn takes; the others are left as they are. The values
+    /// that change, to lay over the state (a copy of the whole state would cost as much as the
+    /// model is large); `None` when the rates needed are not declared.
     pub(crate) fn after_facing(
         &self,
         bearing: VarId,
         needed: &[VarId],
         state: &Walk<'_>,
-    ) -> Option<State> {
+    ) -> Option<Vec<(VarId, f64)>> {
         let now = wrap_deg(state.get(bearing)?);
         let relation = self.model.relation_for(self.model.var(bearing).change?)?;
         let RegionIdx::Listed(i) = relation.active(|k| state.get(k))? else {
@@ -218,7 +210,7 @@ impl<'m> Planner<'m> {
             return None;
         }
         let seconds = now.abs() / rate;
-        let mut faced = state.state.clone();
+        let mut faced = Vec::with_capacity(needed.len() + 1);
         for &k in needed {
             let (Some(x), Some(change)) = (state.get(k), self.model.var(k).change) else {
                 continue;
@@ -240,16 +232,14 @@ impl<'m> Planner<'m> {
                 continue;
             };
             let moved = x + f64::from(sign.value()) * k_rate.per_s * seconds;
-            faced.set(
-                k,
-                if self.model.var(k).angle {
-                    wrap_deg(moved)
-                } else {
-                    moved
-                },
-            );
+            let moved = if self.model.var(k).angle {
+                wrap_deg(moved)
+            } else {
+                moved
+            };
+            faced.push((k, moved));
         }
-        faced.set(bearing, 0.0);
+        faced.push((bearing, 0.0));
         Some(faced)
     }
 

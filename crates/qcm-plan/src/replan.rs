@@ -59,6 +59,8 @@ pub(crate) enum Guard {
         /// How each pair of rows compared (see [`pairwise`]).
         order: Vec<Ordering>,
     },
+    /// Whether each goal state holds, in goal order (read where a row may undo one that does).
+    Holding(Vec<bool>),
     /// The reach rule's facing subgoal ([`Planner::face_candidate`]) and, when there was one,
     /// whether facing paid ([`Planner::pays_to_face`]).
     Face {
@@ -77,8 +79,13 @@ pub(crate) enum Guard {
 
 impl Guard {
     /// Whether the reading gives in `state` what it gave when it was recorded.
-    fn still(&self, planner: &Planner<'_>, state: &State) -> bool {
+    fn still(&self, planner: &Planner<'_>, goal: &Goal, state: &State) -> bool {
         match self {
+            Guard::Holding(holding) => goal
+                .0
+                .iter()
+                .map(|g| planner.holds(g, state))
+                .eq(holding.iter().copied()),
             Guard::Holds { subgoal, holds } => planner.holds(subgoal, state) == *holds,
             Guard::Remaining { var, target, seen } => state.get(*var).is_some_and(|current| {
                 let angle = planner.model().var(*var).angle;
@@ -91,11 +98,7 @@ impl Guard {
                 entering,
                 order,
             } => {
-                let walk = Walk {
-                    state,
-                    goal: &[],
-                    guards: None,
-                };
+                let walk = Walk::of(state);
                 let relation = planner.model().relation(*relation);
                 pairwise(&planner.rooms(relation, *region, rows, *entering, &walk)) == *order
             }
@@ -152,14 +155,20 @@ impl Cached {
     /// cells: `None` when the cells differ, `usize::MAX` when the whole plan is. The traversal
     /// only appends, so everything it proposed before the first guard that gives something else
     /// is proposed again.
-    fn known(&self, cells: &[u32], planner: &Planner<'_>, state: &State) -> Option<usize> {
+    fn known(
+        &self,
+        cells: &[u32],
+        planner: &Planner<'_>,
+        goal: &Goal,
+        state: &State,
+    ) -> Option<usize> {
         if self.cells != cells {
             return None;
         }
         Some(
             self.guards
                 .iter()
-                .find(|(_, g)| !g.still(planner, state))
+                .find(|(_, g)| !g.still(planner, goal, state))
                 .map_or(usize::MAX, |(n_before, _)| *n_before),
         )
     }
@@ -252,10 +261,9 @@ impl<'p, 'm> Replanner<'p, 'm> {
     /// abstract state has changed since it was last computed.
     pub fn plan(&mut self, state: &State) -> &Plan {
         self.fill_cells(state);
-        let hit = self
-            .cached
-            .iter()
-            .position(|c| c.known(&self.cells, self.planner, state) == Some(usize::MAX));
+        let hit = self.cached.iter().position(|c| {
+            c.known(&self.cells, self.planner, &self.goal, state) == Some(usize::MAX)
+        });
         match hit {
             Some(i) => self.reuse(i),
             None => self.replan(state),
@@ -274,7 +282,7 @@ impl<'p, 'm> Replanner<'p, 'm> {
         self.fill_cells(state);
         let mut best: Option<(usize, usize)> = None;
         for (i, cached) in self.cached.iter().enumerate() {
-            match cached.known(&self.cells, self.planner, state) {
+            match cached.known(&self.cells, self.planner, &self.goal, state) {
                 Some(usize::MAX) => {
                     best = Some((i, usize::MAX));
                     break;
