@@ -6,6 +6,7 @@ use std::process::ExitCode;
 use anyhow::{Context, bail};
 use clap::{Parser, Subcommand};
 
+mod bench_report;
 mod compare;
 
 /// Qualitative causal models: plan, control and explain.
@@ -153,6 +154,9 @@ enum Command {
     /// each can explain. Every number but the time is the same on any number of threads. Exit
     /// status: 0 when it ran; 2 for bad input.
     Compare(compare::CompareArgs),
+    /// Measure the headline numbers (planner, learner, closed loop, sweep; the comparison with
+    /// --compare) in one run and write them to BENCHMARKS.md.
+    BenchReport(bench_report::BenchReportArgs),
     /// Print the structural difference between two models.
     DiffModel {
         /// The reference model.
@@ -235,6 +239,7 @@ fn main() -> ExitCode {
             svg,
         )),
         Command::Compare(args) => done(compare::run(args)),
+        Command::BenchReport(args) => done(bench_report::run(args)),
         Command::DiffModel { a, b } => done(
             qcm_scenario::diff_files(&a, &b)
                 .map(|d| say(&d.to_string()))
