@@ -59,10 +59,11 @@ fn every_policy_yields_a_trace_the_learner_turns_into_a_valid_model() {
 
 /// What the guided tour teaches, checked on the learned model's structure: every motion relation
 /// has the bumper as a context (the world blocks), the grip hangs on where the object is (its
-/// distance and bearing), the press on where the button is. Whether the learned model then
-/// completes the task is the learning curve's question, and today it does not for this seed
-/// (issue 8: `cargo xtask learning-curve`, 0 of 20 seeds working); the model must still plan: its
-/// first plan on the canonical layout proposes an action.
+/// distance and bearing), the press on where the button is; and the model is the one committed as
+/// `models/learned_guided.ron`, whose run of the canonical task `scenarios/learned_pick_and_place.ron`
+/// snapshots. Whether a learned model is *working* is the learning curve's question (issue 8:
+/// `cargo xtask learning-curve`; this seed's completes 78% of the layouts, short of 95%); the
+/// model must plan: its first plan on the canonical layout proposes an action.
 #[test]
 fn the_guided_tour_teaches_blocking_the_grip_and_the_press() {
     let scenario = scenario();
@@ -78,6 +79,22 @@ fn the_guided_tour_teaches_blocking_the_grip_and_the_press() {
         &LearnOptions::default(),
     )
     .expect("learns");
+    // models/learned_guided.ron is this model, as `cargo xtask explore scenarios/pick_and_place.ron
+    // --steps 48000 --policy guided --out out/trace.csv` and `cargo xtask learn out/trace.csv
+    // --out out/learned.ron` write it: the committed learned model is today's learner's.
+    let committed = std::fs::read_to_string(common::repo("models/learned_guided.ron"))
+        .expect("reads the committed learned model");
+    assert_eq!(
+        committed
+            .split_once('\n')
+            .map(|(header, rest)| (header, rest.to_owned())),
+        Some((
+            "// Learned by `cargo xtask learn out/trace.csv`.",
+            qcm_scenario::model_ron(&learned.spec)
+        )),
+        "models/learned_guided.ron is not what the learner makes from the guided tour (seed 1): \
+         regenerate it with the commands above"
+    );
     let model = qcm_model::Model::from_spec(&learned.spec).expect("valid model");
     let contexts = |target: &str| -> Vec<String> {
         let id = model.id(target).expect("a change variable");
