@@ -3,7 +3,7 @@
 use std::cell::RefCell;
 
 use qcm_algebra::{Condition, Sign, SignSet};
-use qcm_model::{Model, RegionIdx, VarId, VarKind};
+use qcm_model::{Model, RegionIdx, Relation, VarId, VarKind};
 
 use crate::ahead::goes_all_the_way;
 use crate::goal::{Goal, Subgoal, Target, remaining};
@@ -278,6 +278,18 @@ impl<'m> Planner<'m> {
         chain.pop();
     }
 
+    /// Whether every parent of a truth-table row has the row's sign in the state, each
+    /// reading recorded as a guard; an action never has one, and a row of no parents always holds.
+    fn row_holds(&self, relation: &Relation, row: &[Sign], state: &Walk<'_>, plan: &Plan) -> bool {
+        relation.parents.iter().zip(row).all(|(parent, sign)| {
+            let subgoal = Subgoal {
+                var: *parent,
+                target: Target::Sign(*sign),
+            };
+            self.model.var(*parent).is_observed() && self.holds_in(&subgoal, state, plan)
+        })
+    }
+
     /// Subgoals that meet the given region conditions, in the order listed.
     pub(crate) fn pursue(
         &self,
@@ -381,9 +393,13 @@ impl<'m> Planner<'m> {
             });
             rows = order.into_iter().map(|i| rows[i].clone()).collect();
         }
-        if rows.iter().any(Vec::is_empty) {
-            // A relation without parents that yields the sign where the state is: the world
-            // brings it about with no action (a reflex, a latch).
+        if rows
+            .iter()
+            .any(|row| self.row_holds(relation, row, state, plan))
+        {
+            // A row whose parents all have their signs where the state is (a relation without
+            // parents, or one on values only) yields the sign now: the world brings it about
+            // with no action (a reflex, a latch, a value that drives itself).
             plan.waiting.push(chain.clone());
             return;
         }
