@@ -634,7 +634,9 @@ const GATED: &str = r#"(name: "gated", actions: [(name: "u")],
 /// A value pushed down stops at 0.5 while a gate `g` is shut, and passes it while it is open
 /// (a load stopped by a standing wall): a barrier, with the landmark where the pushes stopped.
 /// The rows read the same on both sides of the gate, so only where the samples stop says so.
-fn gated_trace(seed: u64) -> Trace {
+/// With `turn_back`, the gate never stops anything, but the explorer turns back at 0.5 while it
+/// is shut: the stays end where the agent changed its action, not the world.
+fn gated_trace(seed: u64, turn_back: bool) -> Trace {
     let mut trace = Trace::new(vec!["u".into(), "x".into(), "g".into()]);
     let mut rng = Rng(seed);
     for _ in 0..120 {
@@ -646,8 +648,11 @@ fn gated_trace(seed: u64) -> Trace {
             if step % 20 == 0 {
                 u = rng.sign();
             }
+            if turn_back && g > 0.0 && u < 0.0 && x - 0.01 < 0.5 {
+                u = 1.0;
+            }
             trace.push(vec![u, x, g]);
-            let floor = if g > 0.0 { 0.5 } else { 0.0 };
+            let floor = if g > 0.0 && !turn_back { 0.5 } else { 0.0 };
             x = (x + 0.01 * u).clamp(floor, 1.0);
         }
         trace.push(vec![u, x, g]);
@@ -657,7 +662,12 @@ fn gated_trace(seed: u64) -> Trace {
 
 #[test]
 fn a_value_stopped_at_one_place_in_one_context_gets_a_barrier_there() {
-    let learned = learn(&schema(GATED), &gated_trace(43), &LearnOptions::default()).unwrap();
+    let learned = learn(
+        &schema(GATED),
+        &gated_trace(43, false),
+        &LearnOptions::default(),
+    )
+    .unwrap();
     let d_x = relation(&learned, "d_x");
     assert!(contexts(d_x).contains(&"g".to_owned()), "{d_x:#?}");
     // The floor at 0 is a landmark too (the pushes stop there in both contexts).
@@ -686,27 +696,7 @@ fn a_value_stopped_at_one_place_in_one_context_gets_a_barrier_there() {
 
 #[test]
 fn an_explorer_that_merely_turns_back_makes_no_barrier() {
-    // The same world with the gate always open, but the explorer turns back at 0.5 whenever
-    // g is shut: the stays end where the agent changed its action, not the world.
-    let mut trace = Trace::new(vec!["u".into(), "x".into(), "g".into()]);
-    let mut rng = Rng(47);
-    for _ in 0..120 {
-        trace.start_episode();
-        let g = if rng.next() < 0.5 { 1.0 } else { 0.0 };
-        let mut x: f64 = rng.range(if g > 0.0 { 0.5 } else { 0.0 }, 1.0);
-        let mut u = rng.sign();
-        for step in 0..60 {
-            if step % 20 == 0 {
-                u = rng.sign();
-            }
-            if g > 0.0 && u < 0.0 && x - 0.01 < 0.5 {
-                u = 1.0;
-            }
-            trace.push(vec![u, x, g]);
-            x = (x + 0.01 * u).clamp(0.0, 1.0);
-        }
-        trace.push(vec![u, x, g]);
-    }
+    let trace = gated_trace(47, true);
     let learned = learn(&schema(GATED), &trace, &LearnOptions::default()).unwrap();
     let d_x = relation(&learned, "d_x");
     assert!(!contexts(d_x).contains(&"g".to_owned()), "{d_x:#?}");
