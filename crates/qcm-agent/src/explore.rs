@@ -81,7 +81,8 @@ impl Chooser for Babble {
 ///
 /// The trace's columns are the model's action variables, then its observed variables (its
 /// schema's order); a missing observation is written as its last value in the episode (the
-/// first row of an episode needs every value). `progress` is told the steps done so far.
+/// first row of an episode needs every value). Each episode ends with a row of the state its
+/// last step led to (with no action), so `steps` steps give `steps` changes to learn from. `progress` is told the steps done so far.
 pub fn explore_world<W: World, E>(
     model: &Model,
     binding: &Binding,
@@ -104,14 +105,16 @@ pub fn explore_world<W: World, E>(
         chooser.reset(&mut rng);
         trace.start_episode();
         let mut last: Vec<Option<f64>> = vec![None; binding.observed.len()];
-        for _ in 0..episode_steps.min(steps - done) {
+        let sense = |world: &mut W, last: &mut Vec<Option<f64>>| {
             let sensed = world.sense();
             for (slot, (_, index)) in last.iter_mut().zip(&binding.observed) {
                 if let Some(value) = sensed.get(*index).copied().flatten() {
                     *slot = Some(value);
                 }
             }
-            let signs = chooser.choose(&sensed, &mut rng, &trace);
+            sensed
+        };
+        let row = |signs: &[Option<Sign>], last: &[Option<f64>]| -> Vec<f64> {
             let mut row: Vec<f64> = model
                 .actions()
                 .map(|id| {
@@ -121,7 +124,12 @@ pub fn explore_world<W: World, E>(
                 })
                 .collect();
             row.extend(last.iter().map(|v| v.unwrap_or(0.0)));
-            trace.push(row);
+            row
+        };
+        for _ in 0..episode_steps.min(steps - done) {
+            let sensed = sense(&mut world, &mut last);
+            let signs = chooser.choose(&sensed, &mut rng, &trace);
+            trace.push(row(&signs, &last));
             world.step(&signs);
             done += 1;
             progress(done);
@@ -129,6 +137,9 @@ pub fn explore_world<W: World, E>(
                 break;
             }
         }
+        // Where the last step led: the episode's final state, with nothing more done.
+        sense(&mut world, &mut last);
+        trace.push(row(&[], &last));
     }
     Ok(trace)
 }

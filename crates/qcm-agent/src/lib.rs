@@ -32,10 +32,12 @@
 
 mod bind;
 mod chain;
+mod curious;
 mod explore;
 mod run;
 
 pub use bind::{BindError, Binding};
 pub use chain::{ActionSign, ChainEntry, FoldedChain, fold_corrections};
+pub use curious::Curious;
 pub use explore::{Babble, Chooser, explore_world};
 pub use run::{AgentOptions, AgentRun, Outcome, run};

@@ -9,7 +9,11 @@
 //!   wall stands, press the button, fetch the object again, bring it to the green location), with
 //!   random babbling between the legs. It steers by the robot's own variables (the names and
 //!   the geometry of this world), from what the sensors report;
-//! - `curious`: see [`crate::curious`].
+//! - `curious`: autonomous, the agent's generic explorer ([`qcm_agent::Curious`]): it learns as it
+//!   goes and plans with its own model toward what it knows least.
+//!
+//! `babble` and `curious` explore every world (the robot, the tank, a process); the guided tour
+//! the robot's only.
 
 use std::collections::VecDeque;
 
@@ -118,9 +122,31 @@ pub fn explore(
     let mut chooser: Box<dyn Chooser> = match options.policy {
         Policy::Babble => Box::new(Babble::default()),
         Policy::Guided => Box::new(Guided::default()),
-        Policy::Curious => Box::new(crate::curious::Curious::new(scenario, schema_of(scenario))),
+        Policy::Curious => return explore_robot_generically(scenario, options, progress),
     };
     record(scenario, options, chooser.as_mut(), progress)
+}
+
+/// Explores the robot's world through the world interface, with the agent's generic explorer:
+/// every episode starts at a random pose, as with the other policies.
+fn explore_robot_generically(
+    scenario: &Scenario,
+    options: &ExploreOptions,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Exploration, ScenarioError> {
+    let spec = &scenario.file.spec;
+    let action = scenario.model.name(scenario.action).to_owned();
+    let first = crate::robot::RobotWorld {
+        world: World::new(spec.world, spec.layout)
+            .map_err(|e| scenario.invalid("layout", &e.to_string()))?,
+        action: action.clone(),
+    };
+    explore_elsewhere(scenario, "layout", first, options, progress, |rng| {
+        Ok(crate::robot::RobotWorld {
+            world: random_start(scenario, rng)?,
+            action: action.clone(),
+        })
+    })
 }
 
 /// Explores the tank world with the generic agent explorer: every episode starts at a random
@@ -137,7 +163,7 @@ fn explore_tank(
     let first = qcm_tank::Tank::new(params, tank.setup)
         .map_err(|e| scenario.invalid("tank", &e.to_string()))?;
     let fallback = first.clone();
-    babble_elsewhere(scenario, "tank", first, options, progress, |rng| {
+    explore_elsewhere(scenario, "tank", first, options, progress, |rng| {
         let setup = qcm_tank::TankSetup {
             level_m: rng.random_range(0.0..=params.rim_m),
             temp_c: params.ambient_c + rng.random_range(0.0..60.0),
@@ -155,17 +181,16 @@ fn explore_process(
     progress: &mut dyn FnMut(u64),
 ) -> Result<Exploration, ScenarioError> {
     let first = crate::run::start_process(scenario, process)?;
-    babble_elsewhere(scenario, "process", first, options, progress, |_| {
+    explore_elsewhere(scenario, "process", first, options, progress, |_| {
         crate::run::start_process(scenario, process)
     })
 }
 
-/// Babbling in a world other than the robot's, with the generic agent explorer: `first` tells
-/// the world's variables and actions, `new_episode` builds each episode's world. Only `babble`
-/// explores such a world: the guided tour steers by the robot's variables, and the
-/// curious explorer still speaks the robot simulator's types; `field` is where the scenario
-/// names the world, for the error.
-fn babble_elsewhere<W: qcm_world::World>(
+/// Exploring any world through the world interface, with the agent's generic explorers
+/// (`babble` or `curious`): `first` tells the world's variables and actions, `new_episode`
+/// builds each episode's world. The guided tour steers by the robot's variables, so it explores
+/// the robot's world only; `field` is where the scenario names the world, for the error.
+fn explore_elsewhere<W: qcm_world::World>(
     scenario: &Scenario,
     field: &str,
     first: W,
@@ -173,23 +198,26 @@ fn babble_elsewhere<W: qcm_world::World>(
     progress: &mut dyn FnMut(u64),
     new_episode: impl FnMut(&mut ChaCha8Rng) -> Result<W, ScenarioError>,
 ) -> Result<Exploration, ScenarioError> {
-    if options.policy != Policy::Babble {
-        return Err(scenario.invalid(
-            field,
-            &format!(
-                "only the babble policy explores the {field} world: the guided tour and the curious explorer work in the robot's world only"
-            ),
-        ));
-    }
     let binding = qcm_agent::Binding::new(&scenario.model, &first)
         .map_err(|e| scenario.invalid("model", &e.to_string()))?;
-    let mut babble = qcm_agent::Babble::new(&first);
+    let mut chooser: Box<dyn qcm_agent::Chooser> = match options.policy {
+        Policy::Babble => Box::new(qcm_agent::Babble::new(&first)),
+        Policy::Curious => Box::new(qcm_agent::Curious::new(&first, schema_of(scenario))),
+        Policy::Guided => {
+            return Err(scenario.invalid(
+                field,
+                &format!(
+                    "the guided tour steers by the robot's variables: it explores the robot's world only, not the {field} world (use babble or curious)"
+                ),
+            ));
+        }
+    };
     drop(first);
     let trace = qcm_agent::explore_world(
         &scenario.model,
         &binding,
         new_episode,
-        &mut babble,
+        chooser.as_mut(),
         (options.steps, options.episode_steps, options.seed),
         progress,
     )?;

@@ -15,7 +15,6 @@
 mod bound;
 mod chart;
 pub mod compare;
-mod curious;
 mod curve;
 mod error;
 mod explore;

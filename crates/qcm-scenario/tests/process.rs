@@ -12,7 +12,8 @@ fn a_model_learned_in_a_python_world_warms_the_room() {
     let mut options = ExploreOptions::new(600, Policy::Babble);
     options.episode_steps = 200;
     let exploration = explore(&scenario, &options, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
-    assert_eq!(exploration.trace.n_rows(), 600);
+    // 600 steps in three episodes, each ending with the state its last step led to.
+    assert_eq!(exploration.trace.n_rows(), 600 + 3);
     let learned = qcm_learn::learn(
         &exploration.schema,
         &exploration.trace,

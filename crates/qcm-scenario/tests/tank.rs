@@ -1,4 +1,4 @@
-//! The second world end to end: babble in the tank, learn a model from the trace, and attain a
+//! The second world end to end: explore the tank (babbling, or curious), learn a model from the trace, and attain a
 //! goal that needs a context first (heat from a level below the heater: fill first) with the
 //! learned model alone. No line of the planner, the learner or the agent loop knows the tank.
 
@@ -15,13 +15,20 @@ fn scenario(name: &str) -> Scenario {
 
 #[test]
 fn a_model_learned_from_babbling_in_the_tank_fills_before_it_heats() {
+    fills_before_it_heats(Policy::Babble, 20_000);
+}
+
+/// The curious explorer is the agent's, generic over worlds: it explores the tank as it explores
+/// the robot's world, from the values and its own model alone.
+#[test]
+fn a_model_learned_from_curious_exploration_of_the_tank_fills_before_it_heats() {
+    fills_before_it_heats(Policy::Curious, 8_000);
+}
+
+fn fills_before_it_heats(policy: Policy, steps: u64) {
     let heat = scenario("heat_from_low.ron");
-    let exploration = explore(
-        &heat,
-        &ExploreOptions::new(20_000, Policy::Babble),
-        &mut |_| {},
-    )
-    .expect("explores");
+    let exploration =
+        explore(&heat, &ExploreOptions::new(steps, policy), &mut |_| {}).expect("explores");
     let learned = qcm_learn::learn(
         &exploration.schema,
         &exploration.trace,
@@ -52,7 +59,7 @@ fn a_model_learned_from_babbling_in_the_tank_fills_before_it_heats() {
 }
 
 #[test]
-fn only_babbling_explores_the_tank() {
+fn the_guided_tour_explores_the_robots_world_only() {
     let heat = scenario("heat_from_low.ron");
     let error = explore(
         &heat,
@@ -62,5 +69,5 @@ fn only_babbling_explores_the_tank() {
     .err()
     .map(|e| e.to_string())
     .unwrap_or_default();
-    assert!(error.contains("only the babble policy"), "{error}");
+    assert!(error.contains("the robot's world only"), "{error}");
 }

@@ -1,27 +1,29 @@
-//! The curious policy: autonomous, model-driven exploration.
+//! The curious explorer: autonomous, model-driven exploration of any [`World`].
 //!
-//! Every so often the robot learns a model from what it has recorded so far. It then picks what
-//! it knows least, and uses the planner on its own model to get there:
+//! Every so often it learns a model from what it has recorded so far. It then picks what it
+//! knows least, and uses the planner on its own model to get there:
 //!
 //! - a truth-table row of the learned model with the least support (never observed rows first),
 //!   inside its operating region: reach the region, then try the row's action;
-//! - a part of a variable's range it has rarely been in: reach it.
+//! - a part of a value's range it has rarely been in: reach it.
 //!
 //! When the model fails to predict a step (the active row said one sign and another came), the
 //! surprise brings the next relearning forward. When no plan reaches the chosen target within a
-//! while, the target is set aside and the robot babbles for a moment.
+//! while, the target is set aside and it babbles for a moment.
+//!
+//! It reads nothing but the world's observed values and its own model: no simulator internals,
+//! no ground truth.
 
-use qcm_algebra::{Interval, Sign};
+use qcm_algebra::{Condition, Interval, Sign};
 use qcm_drive::{Controller, Persistence};
 use qcm_learn::{LearnOptions, Trace, learn};
 use qcm_model::spec::ModelSpec;
-use qcm_model::{Model, VarKind};
+use qcm_model::{Model, VarId, VarKind};
 use qcm_plan::{Goal, PlanOptions, Planner, State, Subgoal, Target};
-use qcm_sim::Observation;
+use qcm_world::World;
 use rand_chacha::ChaCha8Rng;
 
 use crate::explore::{Babble, Chooser};
-use crate::run::Scenario;
 
 /// Steps between two relearnings (fewer after surprises).
 const RELEARN_EVERY: usize = 400;
@@ -31,21 +33,29 @@ const SURPRISES_TO_RELEARN: u32 = 25;
 const PATIENCE: u32 = 500;
 /// Steps an untried action is held once its region is reached.
 const TRY_STEPS: u32 = 25;
-/// Bins per continuous variable for the novelty count.
+/// Bins per continuous value for the novelty count.
 const N_BINS: usize = 6;
+/// How often a target may be set aside before it is given up.
+const SET_ASIDE_LIMIT: u32 = 2;
 
-/// What the robot is after.
+/// What the explorer is after.
 #[derive(Debug, Clone)]
 struct Quest {
     goal: Goal,
-    /// The action to try once the goal holds (`None`: just being there is the point).
-    try_action: Option<Sign>,
+    /// The action (index into the world's actions) and the sign to try once the goal holds
+    /// (`None`: just being there is the point).
+    try_action: Option<(usize, Sign)>,
     key: String,
 }
 
-pub(crate) struct Curious {
+/// The curious explorer (see the module documentation), a [`Chooser`] for
+/// [`crate::explore_world`].
+#[derive(Debug)]
+pub struct Curious {
     schema: ModelSpec,
-    action_name: String,
+    /// The world's observed variables and actions, in its order.
+    observed: Vec<String>,
+    actions: Vec<String>,
     model: Option<Model>,
     learned: Option<ModelSpec>,
     learned_at: usize,
@@ -56,15 +66,23 @@ pub(crate) struct Curious {
     set_aside: Vec<(String, u32)>,
     babble: Babble,
     babbling: u32,
-    controller: Option<Controller>,
+    /// One controller per world action the learned model knows.
+    controllers: Vec<Option<Controller>>,
+    /// The observed variable (index into the world's) whose change the last step's row
+    /// predicted, and the sign.
     last_prediction: Option<(usize, Sign)>,
 }
 
 impl Curious {
-    pub(crate) fn new(scenario: &Scenario, schema: ModelSpec) -> Curious {
+    /// A curious explorer of `world`, learning models of `schema` (a model whose variables are
+    /// kept and whose relations are learned).
+    pub fn new(world: &impl World, schema: ModelSpec) -> Curious {
+        let actions: Vec<String> = world.actions().into_iter().map(|a| a.name).collect();
         Curious {
             schema,
-            action_name: scenario.model.name(scenario.action).to_owned(),
+            observed: world.observed(),
+            controllers: vec![None; actions.len()],
+            actions,
             model: None,
             learned: None,
             learned_at: 0,
@@ -73,9 +91,8 @@ impl Curious {
             steps_on_quest: 0,
             trying: 0,
             set_aside: Vec::new(),
-            babble: Babble::default(),
+            babble: Babble::new(world),
             babbling: 200,
-            controller: None,
             last_prediction: None,
         }
     }
@@ -90,44 +107,49 @@ impl Curious {
             .learned
             .as_ref()
             .and_then(|spec| Model::from_spec(spec).ok());
-        self.controller = self
-            .model
-            .as_ref()
-            .and_then(|m| m.id(&self.action_name))
-            .map(|a| Controller::new(a, Persistence::SameSubgoal));
+        self.controllers = self
+            .actions
+            .iter()
+            .map(|name| {
+                let id = self.model.as_ref()?.id(name)?;
+                Some(Controller::new(id, Persistence::SameSubgoal))
+            })
+            .collect();
         self.quest = None;
     }
 
     /// The least-known thing worth a visit, skipping what was set aside too often.
     fn next_quest(&self, trace: &Trace) -> Option<Quest> {
         let model = self.model.as_ref()?;
-        let spec_quests = self.row_quests(model);
-        let novelty = self.novelty_quests(model, trace);
-        spec_quests
+        self.row_quests(model)
             .into_iter()
-            .chain(novelty)
+            .chain(self.novelty_quests(model, trace))
             .filter(|(_, q)| {
                 self.set_aside
                     .iter()
                     .filter(|(k, _)| *k == q.key)
                     .map(|(_, n)| *n)
                     .sum::<u32>()
-                    < 2
+                    < SET_ASIDE_LIMIT
             })
             .min_by(|a, b| a.0.total_cmp(&b.0))
             .map(|(_, q)| q)
     }
 
-    /// Rows of the learned model, scored by their support (rows never observed score 0).
+    /// Rows of the learned model whose one parent is an action, scored by their support (rows
+    /// never observed score 0).
     fn row_quests(&self, model: &Model) -> Vec<(f64, Quest)> {
         let mut quests = Vec::new();
         let Some(spec) = &self.learned else {
             return quests;
         };
         for (relation, relation_spec) in model.relations().iter().zip(&spec.relations) {
-            if relation.parents.len() != 1 || model.name(relation.parents[0]) != self.action_name {
+            let [parent] = relation.parents.as_slice() else {
                 continue;
-            }
+            };
+            let Some(action) = self.actions.iter().position(|a| a == model.name(*parent)) else {
+                continue;
+            };
             for (region_idx, (region, region_spec)) in relation
                 .regions
                 .iter()
@@ -137,18 +159,17 @@ impl Curious {
                 let Some(goal) = region_goal(model, &region.when.conditions) else {
                     continue;
                 };
-                for sign in Sign::ALL {
-                    let row = sign.to_string();
+                for sign in model.signs_of(*parent).iter() {
                     let support = region_spec
                         .evidence
-                        .get(&row)
+                        .get(&sign.to_string())
                         .map_or(0.0, |e| e.support as f64);
                     let key = format!("{}#{region_idx}#{sign}", model.name(relation.target));
                     quests.push((
                         support,
                         Quest {
                             goal: goal.clone(),
-                            try_action: Some(sign),
+                            try_action: Some((action, sign)),
                             key,
                         },
                     ));
@@ -158,7 +179,7 @@ impl Curious {
         quests
     }
 
-    /// Bins of continuous variables, scored by how often the trace has been in them.
+    /// Bins of continuous values, scored by how often the trace has been in them.
     fn novelty_quests(&self, model: &Model, trace: &Trace) -> Vec<(f64, Quest)> {
         let mut quests = Vec::new();
         for id in model.observed() {
@@ -210,38 +231,54 @@ impl Curious {
         quests
     }
 
+    /// The value of an observed variable now, by name.
+    fn value(&self, sensed: &[Option<f64>], name: &str) -> Option<f64> {
+        let at = self.observed.iter().position(|n| n == name)?;
+        sensed.get(at).copied().flatten()
+    }
+
     /// Counts a surprise when the previous step's change contradicts the row the model used.
-    fn check_prediction(&mut self, model: &Model, o: &Observation, trace: &Trace) {
-        let Some((var_idx, predicted)) = self.last_prediction.take() else {
+    fn check_prediction(&mut self, sensed: &[Option<f64>], trace: &Trace) {
+        let Some((at, predicted)) = self.last_prediction.take() else {
             return;
         };
         let Some(last) = trace.episodes.last().and_then(|e| e.last()) else {
             return;
         };
-        let Some(id) = model.observed().nth(var_idx) else {
+        let name = &self.observed[at];
+        let (Some(col), Some(now)) = (trace.column(name), sensed.get(at).copied().flatten()) else {
             return;
         };
-        let (Some(col), Some(now)) = (trace.column(model.name(id)), o.get(model.name(id))) else {
-            return;
-        };
-        let observed = Sign::of_with_deadband(now - last[col], 1e-6);
-        if observed != predicted {
+        if Sign::of_with_deadband(now - last[col], 1e-6) != predicted {
             self.surprises += 1;
         }
     }
 
-    fn predict(&mut self, model: &Model, state: &State, sign: Sign) {
+    /// Remembers what the active row of the first relation driven by one action alone predicts
+    /// for the change of its value under `signs`.
+    fn predict(&mut self, model: &Model, state: &State, signs: &[Option<Sign>]) {
         self.last_prediction = None;
-        for (var_idx, id) in model.observed().enumerate() {
-            let Some(change) = model.var(id).change else {
+        for id in model.observed() {
+            let (Some(change), Some(at)) = (
+                model.var(id).change,
+                self.observed.iter().position(|n| n == model.name(id)),
+            ) else {
                 continue;
             };
             let Some(relation) = model.relation_for(change) else {
                 continue;
             };
-            if relation.parents.len() != 1 {
+            let [parent] = relation.parents.as_slice() else {
                 continue;
-            }
+            };
+            let Some(sign) = self
+                .actions
+                .iter()
+                .position(|a| a == model.name(*parent))
+                .and_then(|i| signs.get(i).copied().flatten())
+            else {
+                continue;
+            };
             let Some(region) = relation.active(|k| state.get(k)) else {
                 continue;
             };
@@ -250,23 +287,32 @@ impl Curious {
                 .and_then(|t| t.eval(&[sign]))
                 .and_then(|s| s.single())
             {
-                self.last_prediction = Some((var_idx, predicted));
+                self.last_prediction = Some((at, predicted));
                 return;
             }
         }
     }
+
+    /// Gives up the quest for now, counting it set aside unless it was done, and babbles.
+    fn set_quest_aside(&mut self, quest: &Quest, done: bool) {
+        if !done {
+            match self.set_aside.iter_mut().find(|(k, _)| *k == quest.key) {
+                Some(slot) => slot.1 += 1,
+                None => self.set_aside.push((quest.key.clone(), 1)),
+            }
+        }
+        self.quest = None;
+        self.babbling = 30;
+    }
 }
 
 /// A goal that puts the state inside a region.
-fn region_goal(
-    model: &Model,
-    conditions: &[(qcm_model::VarId, qcm_algebra::Condition)],
-) -> Option<Goal> {
+fn region_goal(model: &Model, conditions: &[(VarId, Condition)]) -> Option<Goal> {
     let mut goal = Vec::new();
     for (var, condition) in conditions {
         let target = match condition {
-            qcm_algebra::Condition::InRange(range) => Target::Range(*range),
-            qcm_algebra::Condition::SignIn(signs) => Target::Sign(signs.single()?),
+            Condition::InRange(range) => Target::Range(*range),
+            Condition::SignIn(signs) => Target::Sign(signs.single()?),
         };
         goal.push(Subgoal::on(model, *var, target).ok()?);
     }
@@ -274,12 +320,18 @@ fn region_goal(
 }
 
 impl Chooser for Curious {
-    fn reset(&mut self, _: &mut ChaCha8Rng) {
+    fn reset(&mut self, rng: &mut ChaCha8Rng) {
         self.quest = None;
         self.last_prediction = None;
+        self.babble.reset(rng);
     }
 
-    fn choose(&mut self, o: &Observation, rng: &mut ChaCha8Rng, trace: &Trace) -> Sign {
+    fn choose(
+        &mut self,
+        sensed: &[Option<f64>],
+        rng: &mut ChaCha8Rng,
+        trace: &Trace,
+    ) -> Vec<Option<Sign>> {
         let due = trace.n_rows() >= self.learned_at + RELEARN_EVERY
             || self.surprises >= SURPRISES_TO_RELEARN;
         if due && trace.n_rows() > 100 {
@@ -287,12 +339,12 @@ impl Chooser for Curious {
         }
         if self.babbling > 0 {
             self.babbling -= 1;
-            return self.babble.choose(o, rng, trace);
+            return self.babble.choose(sensed, rng, trace);
         }
         let Some(model) = self.model.clone() else {
-            return self.babble.choose(o, rng, trace);
+            return self.babble.choose(sensed, rng, trace);
         };
-        self.check_prediction(&model, o, trace);
+        self.check_prediction(sensed, trace);
         if self.quest.is_none() {
             self.quest = self.next_quest(trace);
             self.steps_on_quest = 0;
@@ -300,9 +352,9 @@ impl Chooser for Curious {
         }
         let Some(quest) = self.quest.clone() else {
             self.babbling = 60;
-            return self.babble.choose(o, rng, trace);
+            return self.babble.choose(sensed, rng, trace);
         };
-        let state = State::from_fn(&model, |name| o.get(name));
+        let state = State::from_fn(&model, |name| self.value(sensed, name));
         let planner = Planner::with_options(
             &model,
             PlanOptions {
@@ -312,39 +364,28 @@ impl Chooser for Curious {
         );
         let plan = planner.plan(&quest.goal, &state);
         self.steps_on_quest += 1;
-        let sign = if plan.attained {
-            match quest.try_action {
-                Some(sign) if self.trying < TRY_STEPS => {
-                    self.trying += 1;
-                    Some(sign)
-                }
-                _ => None,
+        let mut signs: Vec<Option<Sign>> = vec![None; self.actions.len()];
+        if plan.attained {
+            if let Some((action, sign)) = quest.try_action
+                && self.trying < TRY_STEPS
+            {
+                self.trying += 1;
+                signs[action] = Some(sign);
             }
         } else if self.steps_on_quest < PATIENCE {
-            self.controller
-                .as_mut()
-                .and_then(|c| c.choose(&model, &plan))
-                .map(|c| c.sign)
+            for (slot, controller) in signs.iter_mut().zip(&mut self.controllers) {
+                *slot = controller
+                    .as_mut()
+                    .and_then(|c| c.choose(&model, &plan))
+                    .map(|c| c.sign);
+            }
+        }
+        if signs.iter().any(Option::is_some) {
+            self.predict(&model, &state, &signs);
+            signs
         } else {
-            None
-        };
-        match sign {
-            Some(sign) => {
-                self.predict(&model, &state, sign);
-                sign
-            }
-            None => {
-                if !plan.attained || quest.try_action.is_none() {
-                    let key = quest.key.clone();
-                    match self.set_aside.iter_mut().find(|(k, _)| *k == key) {
-                        Some(slot) => slot.1 += 1,
-                        None => self.set_aside.push((key, 1)),
-                    }
-                }
-                self.quest = None;
-                self.babbling = 30;
-                self.babble.choose(o, rng, trace)
-            }
+            self.set_quest_aside(&quest, plan.attained && quest.try_action.is_some());
+            self.babble.choose(sensed, rng, trace)
         }
     }
 }
