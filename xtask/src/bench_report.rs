@@ -369,14 +369,16 @@ fn render(
     line(
         &mut out,
         "\nVariables: 10,000 samples of V variables (one action, V - 1 states under it, one \
-         with a context on another). Each state's change is a relation, and each relation \
-         weighs every variable as a context: the work grows as V².\n",
+         with a context on another); each state's change is a relation of its own.\n",
     );
-    line(&mut out, "| variables | time | time / V² |\n|---|---|---|");
+    line(
+        &mut out,
+        "| variables | time | per variable |\n|---|---|---|",
+    );
     for (v, ns) in sized(medians, "learn_variables/") {
         line(
             &mut out,
-            &format!("| {v} | {} | {} |", time(*ns), time(ns / (v * v) as f64)),
+            &format!("| {v} | {} | {} |", time(*ns), time(ns / v as f64)),
         );
     }
 
