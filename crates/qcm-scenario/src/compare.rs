@@ -726,7 +726,7 @@ pub fn compare(
         eligible: results
             .iter()
             .filter(|r| r.success)
-            .map(|r| (r.index, r.layout))
+            .map(|r| (r.index, crate::working::Start::Layout(r.layout)))
             .collect(),
     };
     let task = Task {

@@ -396,15 +396,24 @@ fn steps_or_never(steps: Option<u64>) -> String {
 /// and the largest landmark error; then, per policy, the steps to a working model (median and
 /// worst seed, and each seed that gets one).
 pub fn curve_table(points: &[CurvePoint], set: &WorkingSet) -> String {
+    let working = if set.n_drawn == 0 {
+        "working: completes the canonical task (this world has no random starts to judge on)"
+            .to_owned()
+    } else {
+        format!(
+            "working: completes the canonical task and at least {:.0}% of the {} of {} {} (seed {}) that the hand-written model completes",
+            100.0 * WORKING_SHARE,
+            set.eligible.len(),
+            set.n_drawn,
+            set.kind(),
+            set.seed
+        )
+    };
     let mut out = format!(
-        "working: completes the canonical task and at least {:.0}% of the {} of {} random layouts (seed {}) that the hand-written model completes\n\
+        "{working}\n\
          working, canonical: the seeds whose learned model is working, and those whose model completes the canonical task\n\
          layouts: median share of the layouts completed, over the seeds whose model ran them (by default those that complete the canonical task)\n\
-         structure, rows, max landmark: medians over the seeds (nearest rank); unmatched: a hand-written landmark has no learned one\n\n",
-        100.0 * WORKING_SHARE,
-        set.eligible.len(),
-        set.n_drawn,
-        set.seed
+         structure, rows, max landmark: medians over the seeds (nearest rank); unmatched: a hand-written landmark has no learned one\n\n"
     );
     let _ = writeln!(
         out,

@@ -164,12 +164,21 @@ fn explore_tank(
         .map_err(|e| scenario.invalid("tank", &e.to_string()))?;
     let fallback = first.clone();
     explore_elsewhere(scenario, "tank", first, options, progress, |rng| {
-        let setup = qcm_tank::TankSetup {
-            level_m: rng.random_range(0.0..=params.rim_m),
-            temp_c: params.ambient_c + rng.random_range(0.0..60.0),
-        };
+        let setup = random_tank_setup(&params, rng);
         Ok(qcm_tank::Tank::new(params, setup).unwrap_or_else(|_| fallback.clone()))
     })
+}
+
+/// A random start of the tank: a level anywhere in it, a temperature from the ambient to 60
+/// degrees above it.
+pub(crate) fn random_tank_setup(
+    params: &qcm_tank::TankParams,
+    rng: &mut ChaCha8Rng,
+) -> qcm_tank::TankSetup {
+    qcm_tank::TankSetup {
+        level_m: rng.random_range(0.0..=params.rim_m),
+        temp_c: params.ambient_c + rng.random_range(0.0..60.0),
+    }
 }
 
 /// Explores a world in another process with the generic babbler: every episode is a new run of

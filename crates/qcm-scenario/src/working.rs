@@ -8,6 +8,9 @@
 //! hand-written model spends its budget is a planner or world problem, not a learning one).
 
 use qcm_sim::Layout;
+use rand::SeedableRng;
+use rand_chacha::ChaCha8Rng;
+use rayon::prelude::*;
 
 use crate::error::ScenarioError;
 use crate::layouts::{LayoutError, random_layouts};
@@ -37,20 +40,33 @@ pub enum WorkingSetError {
     Scenario(#[from] ScenarioError),
 }
 
-/// The layouts a learned model is judged on: those of `n_drawn` seeded random layouts
-/// ([`random_layouts`]) that the scenario, with its own (hand-written) model, completes.
+/// Where one run of a working set starts.
+#[derive(Debug, Clone, Copy, PartialEq)]
+#[non_exhaustive]
+pub enum Start {
+    /// A layout of the robot's world.
+    Layout(Layout),
+    /// A level and a temperature of the tank.
+    Tank(qcm_tank::TankSetup),
+}
+
+/// The starts a learned model is judged on: those of `n_drawn` seeded random starts of the
+/// scenario's world that the scenario, with its own (hand-written) model, completes. For the
+/// robot's world they are random layouts ([`random_layouts`]); for the tank, random levels and
+/// temperatures (as exploration draws them); a world in another process has none here, so there
+/// a working model is one that completes the scenario.
 ///
-/// Computing it runs the hand-written model once per drawn layout, in parallel; it is computed
+/// Computing it runs the hand-written model once per drawn start, in parallel; it is computed
 /// once and shared by every judgement.
 #[derive(Debug, Clone, PartialEq)]
 pub struct WorkingSet {
-    /// The seed of the layouts.
+    /// The seed of the starts.
     pub seed: u64,
-    /// How many layouts were drawn.
+    /// How many starts were drawn.
     pub n_drawn: usize,
-    /// The layouts the hand-written model completes, with their index among the drawn ones, in
+    /// The starts the hand-written model completes, with their index among the drawn ones, in
     /// index order.
-    pub eligible: Vec<(usize, Layout)>,
+    pub eligible: Vec<(usize, Start)>,
 }
 
 impl WorkingSet {
@@ -63,7 +79,40 @@ impl WorkingSet {
         n_layouts: usize,
         progress: impl Fn() + Sync,
     ) -> Result<WorkingSet, WorkingSetError> {
-        let layouts = random_layouts(&scenario.file.spec.world, seed, n_layouts)?;
+        let spec = &scenario.file.spec;
+        if let Some(tank) = spec.tank {
+            let mut rng = ChaCha8Rng::seed_from_u64(seed);
+            let setups: Vec<qcm_tank::TankSetup> = (0..n_layouts)
+                .map(|_| crate::explore::random_tank_setup(&tank.params, &mut rng))
+                .collect();
+            let done: Vec<Result<bool, ScenarioError>> = setups
+                .par_iter()
+                .map(|setup| {
+                    let completed = completes(scenario, Start::Tank(*setup));
+                    progress();
+                    completed
+                })
+                .collect();
+            let mut eligible = Vec::new();
+            for (index, (setup, completed)) in setups.into_iter().zip(done).enumerate() {
+                if completed? {
+                    eligible.push((index, Start::Tank(setup)));
+                }
+            }
+            return Ok(WorkingSet {
+                seed,
+                n_drawn: n_layouts,
+                eligible,
+            });
+        }
+        if spec.process.is_some() {
+            return Ok(WorkingSet {
+                seed,
+                n_drawn: 0,
+                eligible: Vec::new(),
+            });
+        }
+        let layouts = random_layouts(&spec.world, seed, n_layouts)?;
         let results = sweep(scenario, &layouts, progress)?;
         Ok(WorkingSet {
             seed,
@@ -71,7 +120,7 @@ impl WorkingSet {
             eligible: results
                 .iter()
                 .filter(|r| r.success)
-                .map(|r| (r.index, r.layout))
+                .map(|r| (r.index, Start::Layout(r.layout)))
                 .collect(),
         })
     }
@@ -96,9 +145,37 @@ impl WorkingSet {
         WorkingSet::new(scenario, WORKING_SEED, WORKING_LAYOUTS, progress)
     }
 
-    /// The eligible layouts, without their indices.
+    /// The eligible layouts of the robot's world, without their indices.
     pub fn layouts(&self) -> Vec<Layout> {
-        self.eligible.iter().map(|&(_, layout)| layout).collect()
+        self.eligible
+            .iter()
+            .filter_map(|&(_, start)| match start {
+                Start::Layout(layout) => Some(layout),
+                Start::Tank(_) => None,
+            })
+            .collect()
+    }
+
+    /// What the starts are, in words: `random layouts`, `random tank setups`.
+    pub fn kind(&self) -> &'static str {
+        match self.eligible.first() {
+            Some((_, Start::Tank(_))) => "random tank setups",
+            _ => "random layouts",
+        }
+    }
+}
+
+/// Whether the scenario (with the model it holds) completes its task from `start`.
+fn completes(scenario: &Scenario, start: Start) -> Result<bool, ScenarioError> {
+    match start {
+        Start::Layout(layout) => Ok(sweep(scenario, &[layout], || {})?[0].success),
+        Start::Tank(setup) => {
+            let mut scenario = scenario.clone();
+            if let Some(tank) = scenario.file.spec.tank.as_mut() {
+                tank.setup = setup;
+            }
+            Ok(run(&scenario)?.report.success)
+        }
     }
 }
 
@@ -167,8 +244,22 @@ pub fn judge(
 ) -> Result<(Report, WorkingVerdict), ScenarioError> {
     let canonical = run(scenario)?.report;
     let n_completed = if canonical.success || judging == Judging::Full {
-        let results = sweep(scenario, &set.layouts(), || {})?;
-        Some(results.iter().filter(|r| r.success).count())
+        let layouts = set.layouts();
+        let on_layouts = sweep(scenario, &layouts, || {})?
+            .iter()
+            .filter(|r| r.success)
+            .count();
+        let others: Vec<Result<bool, ScenarioError>> = set
+            .eligible
+            .par_iter()
+            .filter(|(_, start)| !matches!(start, Start::Layout(_)))
+            .map(|&(_, start)| completes(scenario, start))
+            .collect();
+        let mut n = on_layouts;
+        for completed in others {
+            n += usize::from(completed?);
+        }
+        Some(n)
     } else {
         None
     };

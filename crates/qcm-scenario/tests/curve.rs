@@ -269,7 +269,12 @@ fn the_summary_counts_seeds_and_takes_medians_by_nearest_rank() {
         seed: WORKING_SEED,
         n_drawn: 200,
         eligible: (0..199)
-            .map(|idx| (idx, scenario().file.spec.layout))
+            .map(|idx| {
+                (
+                    idx,
+                    qcm_scenario::Start::Layout(scenario().file.spec.layout),
+                )
+            })
             .collect(),
     };
     insta::with_settings!({ omit_expression => true }, {

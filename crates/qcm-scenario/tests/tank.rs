@@ -71,3 +71,42 @@ fn the_guided_tour_explores_the_robots_world_only() {
     .unwrap_or_default();
     assert!(error.contains("the robot's world only"), "{error}");
 }
+
+/// The learning curve's yardstick for the tank: random levels and temperatures (not the robot's
+/// layouts), those the hand-written model completes; a model learned from babbling is working on
+/// it, one with no relations is not.
+#[test]
+fn a_working_tank_model_completes_random_tank_setups() {
+    use qcm_scenario::{Start, WorkingSet, is_working};
+    let heat = scenario("heat_from_low.ron");
+    let set = WorkingSet::new(&heat, 8, 40, || {}).expect("draws the setups");
+    assert!(
+        set.eligible
+            .iter()
+            .all(|(_, start)| matches!(start, Start::Tank(_))),
+        "{set:?}"
+    );
+    assert!(set.eligible.len() >= 30, "{} of 40", set.eligible.len());
+    assert!(is_working(&heat, &set).expect("judges").working);
+    let exploration = explore(
+        &heat,
+        &ExploreOptions::new(20_000, Policy::Babble),
+        &mut |_| {},
+    )
+    .expect("explores");
+    let learned = qcm_learn::learn(
+        &exploration.schema,
+        &exploration.trace,
+        &LearnOptions::default(),
+    )
+    .expect("learns");
+    let model = qcm_model::Model::from_spec(&learned.spec).expect("valid model");
+    let with_learned = heat.with_model(model, learned.spec).expect("binds");
+    let verdict = is_working(&with_learned, &set).expect("judges");
+    assert!(verdict.working, "{verdict:?}");
+    let mut empty = exploration.schema.clone();
+    empty.relations.clear();
+    let nothing = qcm_model::Model::from_spec(&empty).expect("valid model");
+    let with_nothing = heat.with_model(nothing, empty).expect("binds");
+    assert!(!is_working(&with_nothing, &set).expect("judges").working);
+}
