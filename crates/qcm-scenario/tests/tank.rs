@@ -4,6 +4,7 @@
 
 use std::path::Path;
 
+use qcm_model::spec::ModelSpec;
 use qcm_scenario::{ExploreOptions, LearnOptions, Policy, Scenario, explore};
 
 fn scenario(name: &str) -> Scenario {
@@ -25,10 +26,10 @@ fn a_model_learned_from_curious_exploration_of_the_tank_fills_before_it_heats() 
     fills_before_it_heats(Policy::Curious, 8_000);
 }
 
-fn fills_before_it_heats(policy: Policy, steps: u64) {
-    let heat = scenario("heat_from_low.ron");
+/// The model learned from `steps` steps of `policy` in the scenario's world, and its spec.
+fn learned(scenario: &Scenario, policy: Policy, steps: u64) -> (qcm_model::Model, ModelSpec) {
     let exploration =
-        explore(&heat, &ExploreOptions::new(steps, policy), &mut |_| {}).expect("explores");
+        explore(scenario, &ExploreOptions::new(steps, policy), &mut |_| {}).expect("explores");
     let learned = qcm_learn::learn(
         &exploration.schema,
         &exploration.trace,
@@ -36,6 +37,12 @@ fn fills_before_it_heats(policy: Policy, steps: u64) {
     )
     .expect("learns");
     let model = qcm_model::Model::from_spec(&learned.spec).expect("valid model");
+    (model, learned.spec)
+}
+
+fn fills_before_it_heats(policy: Policy, steps: u64) {
+    let heat = scenario("heat_from_low.ron");
+    let (model, spec) = learned(&heat, policy, steps);
     // The heater's context was learned: the change of the temperature depends on the level.
     let d_temp = model.id("d_temp").expect("d_temp");
     let relation = model.relation_for(d_temp).expect("a learned relation");
@@ -46,7 +53,7 @@ fn fills_before_it_heats(policy: Policy, steps: u64) {
         "{:?}",
         relation.context_vars()
     );
-    let with_learned = heat.with_model(model, learned.spec).expect("binds");
+    let with_learned = heat.with_model(model, spec).expect("binds");
     let report = qcm_scenario::run(&with_learned).expect("runs").report;
     let text = qcm_scenario::chain_text(&report);
     assert!(report.success, "{}\n{text}", report.outcome.as_str());
@@ -88,24 +95,12 @@ fn a_working_tank_model_completes_random_tank_setups() {
     );
     assert!(set.eligible.len() >= 30, "{} of 40", set.eligible.len());
     assert!(is_working(&heat, &set).expect("judges").working);
-    let exploration = explore(
-        &heat,
-        &ExploreOptions::new(20_000, Policy::Babble),
-        &mut |_| {},
-    )
-    .expect("explores");
-    let learned = qcm_learn::learn(
-        &exploration.schema,
-        &exploration.trace,
-        &LearnOptions::default(),
-    )
-    .expect("learns");
-    let model = qcm_model::Model::from_spec(&learned.spec).expect("valid model");
-    let with_learned = heat.with_model(model, learned.spec).expect("binds");
+    let (model, spec) = learned(&heat, Policy::Babble, 20_000);
+    let mut empty = spec.clone();
+    empty.relations.clear();
+    let with_learned = heat.with_model(model, spec).expect("binds");
     let verdict = is_working(&with_learned, &set).expect("judges");
     assert!(verdict.working, "{verdict:?}");
-    let mut empty = exploration.schema.clone();
-    empty.relations.clear();
     let nothing = qcm_model::Model::from_spec(&empty).expect("valid model");
     let with_nothing = heat.with_model(nothing, empty).expect("binds");
     assert!(!is_working(&with_nothing, &set).expect("judges").working);
