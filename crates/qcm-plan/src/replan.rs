@@ -176,7 +176,7 @@ impl Cached {
 
 /// How many recent plans are kept: a state often goes back to the cells it has just left (a
 /// bearing flickering about 0).
-const N_KEPT: usize = 4;
+const N_KEPT: usize = 2;
 
 /// What is known of the plan for a state without planning it again ([`Replanner::known`]).
 #[derive(Debug, Clone, Copy)]
@@ -348,6 +348,10 @@ impl<'p, 'm> Replanner<'p, 'm> {
         let plan = self
             .planner
             .plan_recording(&self.goal, state, Some(&guards));
+        // One plan per cells: an older one in the same cells has just failed a guard, and
+        // keeping it would check its guards again at every step spent in these cells.
+        let cells = &self.cells;
+        self.cached.retain(|c| c.cells != *cells);
         self.cached.truncate(N_KEPT - 1);
         self.cached.insert(
             0,
