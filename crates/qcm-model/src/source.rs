@@ -50,12 +50,14 @@ impl Location {
     /// its first.
     pub fn new(file: impl Into<PathBuf>, source: &str, span: Span) -> Location {
         let start = floor_char_boundary(source, span.start.min(source.len()));
-        let (line, column) = line_col(source, start);
         let line_start = source[..start].rfind('\n').map_or(0, |k| k + 1);
         let line_end = source[start..]
             .find('\n')
             .map_or(source.len(), |k| start + k);
         let line_text = source[line_start..line_end].trim_end_matches('\r');
+        // A position on the `\r` of a CRLF line end is shown at the end of the line's text.
+        let start = start.min(line_start + line_text.len());
+        let (line, column) = line_col(source, start);
         let end =
             floor_char_boundary(source, span.end.min(line_start + line_text.len())).max(start);
         Location {
