@@ -77,12 +77,11 @@ impl Samples {
 /// `window` is for noisy sensors: with `window > 1`, the change of a continuous value at a row
 /// is the least-squares slope of its readings (per step) over up to `window` steps around it (as
 /// centred as can be), as far as the actions stay the same and the episode lasts (at least the
-/// next row). A sensor whose noise
-/// is larger than what the value moves in one step gives changes of random sign step by step;
-/// over a window the motion adds up and the noise averages out (the slope's error falls as
-/// `window^-1.5`). A slope within twice its standard error counts as zero, the sensor's noise
-/// estimated from the data (the spread of second differences while the actions stay the same).
-/// With `window = 1` (or 0) it is the plain difference to the next row.
+/// next row). A sensor whose noise is larger than what the value moves in one step gives changes
+/// of random sign step by step; over a window the motion adds up and the noise averages out (the
+/// slope's error falls as `window^-1.5`). A slope within twice its standard error counts as zero,
+/// the sensor's noise estimated from the data (the spread of second differences while the
+/// actions stay the same). With `window = 1` (or 0) it is the plain difference to the next row.
 /// Discrete values (events) are always read step by step.
 pub fn samples(
     model: &Model,
