@@ -12,9 +12,9 @@ use std::sync::OnceLock;
 mod common;
 
 use qcm_scenario::{
-    CurveOptions, CurvePoint, Judging, LearnOptions, Policy, Scenario, WORKING_LAYOUTS,
-    WORKING_SEED, WorkingSet, WorkingVerdict, curve_summary, curve_svg, curve_table, explore,
-    is_working, judge, learning_curve, steps_to_working,
+    CurveOptions, CurvePoint, Judging, Policy, Scenario, WORKING_LAYOUTS, WORKING_SEED, WorkingSet,
+    WorkingVerdict, curve_summary, curve_svg, curve_table, explore, is_working, judge,
+    learning_curve, steps_to_working,
 };
 
 fn scenario() -> &'static Scenario {
@@ -137,14 +137,7 @@ fn check_policy(policy: Policy, seed: u64, checkpoints: [u64; 2]) {
     let mut explore_options = qcm_scenario::ExploreOptions::new(checkpoints[1], policy);
     explore_options.seed = seed;
     let exploration = explore(scenario(), &explore_options, &mut |_| {}).expect("explores");
-    let learned = qcm_learn::learn(
-        &exploration.schema,
-        &exploration.trace,
-        &LearnOptions::default(),
-    )
-    .expect("learns");
-    let model = qcm_model::Model::from_spec(&learned.spec).expect("valid model");
-    let with_learned = scenario().with_model(model, learned.spec).expect("binds");
+    let with_learned = common::with_learned(scenario(), &exploration);
     let verdict = is_working(&with_learned, set).expect("judges");
     assert_eq!(verdict, points[1].verdict, "{policy:?} seed {seed}");
     let canonical = qcm_scenario::run(&with_learned).expect("runs").report;

@@ -3,7 +3,9 @@
 
 use std::path::Path;
 
-use qcm_scenario::{ExploreOptions, LearnOptions, Policy, Scenario, explore};
+use qcm_scenario::{ExploreOptions, Policy, Scenario, explore};
+
+mod common;
 
 #[test]
 fn a_model_learned_in_a_python_world_warms_the_room() {
@@ -14,14 +16,7 @@ fn a_model_learned_in_a_python_world_warms_the_room() {
     let exploration = explore(&scenario, &options, &mut |_| {}).unwrap_or_else(|e| panic!("{e}"));
     // 600 steps in three episodes, each ending with the state its last step led to.
     assert_eq!(exploration.trace.n_rows(), 600 + 3);
-    let learned = qcm_learn::learn(
-        &exploration.schema,
-        &exploration.trace,
-        &LearnOptions::default(),
-    )
-    .expect("learns");
-    let model = qcm_model::Model::from_spec(&learned.spec).expect("valid model");
-    let with_learned = scenario.with_model(model, learned.spec).expect("binds");
+    let with_learned = common::with_learned(&scenario, &exploration);
     let report = qcm_scenario::run(&with_learned).expect("runs").report;
     assert!(report.success, "{}", qcm_scenario::summary(&report));
     assert_eq!(qcm_scenario::action_text(&report.chain[0]), "heater = +");

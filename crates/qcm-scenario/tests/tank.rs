@@ -2,16 +2,12 @@
 //! goal that needs a context first (heat from a level below the heater: fill first) with the
 //! learned model alone. No line of the planner, the learner or the agent loop knows the tank.
 
-use std::path::Path;
+use qcm_scenario::{Exploration, ExploreOptions, Policy, Scenario, explore};
 
-use qcm_model::spec::ModelSpec;
-use qcm_scenario::{ExploreOptions, LearnOptions, Policy, Scenario, explore};
+mod common;
 
 fn scenario(name: &str) -> Scenario {
-    let path = Path::new(env!("CARGO_MANIFEST_DIR"))
-        .join("../../scenarios/tank")
-        .join(name);
-    Scenario::load(path).unwrap_or_else(|e| panic!("{e}"))
+    Scenario::load(common::repo("scenarios/tank").join(name)).unwrap_or_else(|e| panic!("{e}"))
 }
 
 #[test]
@@ -26,23 +22,19 @@ fn a_model_learned_from_curious_exploration_of_the_tank_fills_before_it_heats() 
     fills_before_it_heats(Policy::Curious, 8_000);
 }
 
-/// The model learned from `steps` steps of `policy` in the scenario's world, and its spec.
-fn learned(scenario: &Scenario, policy: Policy, steps: u64) -> (qcm_model::Model, ModelSpec) {
+/// `steps` steps of `policy` in the scenario's world, and the scenario with the model learned
+/// from them.
+fn learned(scenario: &Scenario, policy: Policy, steps: u64) -> (Exploration, Scenario) {
     let exploration =
         explore(scenario, &ExploreOptions::new(steps, policy), &mut |_| {}).expect("explores");
-    let learned = qcm_learn::learn(
-        &exploration.schema,
-        &exploration.trace,
-        &LearnOptions::default(),
-    )
-    .expect("learns");
-    let model = qcm_model::Model::from_spec(&learned.spec).expect("valid model");
-    (model, learned.spec)
+    let with_learned = common::with_learned(scenario, &exploration);
+    (exploration, with_learned)
 }
 
 fn fills_before_it_heats(policy: Policy, steps: u64) {
     let heat = scenario("heat_from_low.ron");
-    let (model, spec) = learned(&heat, policy, steps);
+    let (_, with_learned) = learned(&heat, policy, steps);
+    let model = &with_learned.model;
     // The heater's context was learned: the change of the temperature depends on the level.
     let d_temp = model.id("d_temp").expect("d_temp");
     let relation = model.relation_for(d_temp).expect("a learned relation");
@@ -53,7 +45,6 @@ fn fills_before_it_heats(policy: Policy, steps: u64) {
         "{:?}",
         relation.context_vars()
     );
-    let with_learned = heat.with_model(model, spec).expect("binds");
     let report = qcm_scenario::run(&with_learned).expect("runs").report;
     let text = qcm_scenario::chain_text(&report);
     assert!(report.success, "{}\n{text}", report.outcome.as_str());
@@ -95,10 +86,9 @@ fn a_working_tank_model_completes_random_tank_setups() {
     );
     assert!(set.eligible.len() >= 30, "{} of 40", set.eligible.len());
     assert!(is_working(&heat, &set).expect("judges").working);
-    let (model, spec) = learned(&heat, Policy::Babble, 20_000);
-    let mut empty = spec.clone();
+    let (exploration, with_learned) = learned(&heat, Policy::Babble, 20_000);
+    let mut empty = exploration.schema.clone();
     empty.relations.clear();
-    let with_learned = heat.with_model(model, spec).expect("binds");
     let verdict = is_working(&with_learned, &set).expect("judges");
     assert!(verdict.working, "{verdict:?}");
     let nothing = qcm_model::Model::from_spec(&empty).expect("valid model");
