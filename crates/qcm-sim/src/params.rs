@@ -133,12 +133,18 @@ pub struct Faults {
     /// Multiplier on the right wheel's speed, positive; default 1.0 (exact). Both scales above 1
     /// make turns overshoot, below 1 undershoot.
     pub right_wheel_scale: f64,
-    /// Step at which a held object is knocked out of the gripper: it drops where it is, and the
-    /// grip reflex leaves it until it has been outside the gripper sensor once (as after a drop
-    /// at the wall). Default `None`.
+    /// Step at which a held object is knocked out of the gripper: it lands `knock_distance_m`
+    /// from the gripper centre in a random direction (the first of up to 8 random directions in
+    /// which its disc stays in the arena, clear of the robot's body and, while the wall stands,
+    /// neither overlaps nor crosses the wall ring; skipped if none fits), and the grip reflex
+    /// closes on it again only when the gripper reaches it. Default `None`.
     pub knock_at_step: Option<u64>,
     /// Probability in [0, 1] per step of a knock (see `knock_at_step`); default 0.
     pub knock_probability: f64,
+    /// How far in metres a knocked object lands from the gripper centre, zero or positive;
+    /// default 0.10. Within the gripper sensor (`gripper_sensor_radius_m`, 0.05 by default) the
+    /// reflex grips it again at the next step, so a knock that short undoes itself.
+    pub knock_distance_m: f64,
     /// Step at which the object (held or not) is moved to a random free place: drawn uniformly
     /// among the places where its disc lies inside the arena, outside the wall ring (whether or
     /// not the wall stands), clear of the robot's body and outside the gripper sensor, so it is
@@ -176,6 +182,7 @@ impl Default for Faults {
             right_wheel_scale: 1.0,
             knock_at_step: None,
             knock_probability: 0.0,
+            knock_distance_m: 0.10,
             move_object_at_step: None,
             move_object_probability: 0.0,
             push_at_step: None,

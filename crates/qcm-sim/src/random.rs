@@ -14,6 +14,8 @@ pub(crate) enum Purpose {
     MoveObject = 3,
     /// Which way a push goes.
     Push = 4,
+    /// Which way a knocked object flies.
+    Knock = 5,
 }
 
 /// The stream of `purpose` at `step_idx`: a ChaCha8 generator keyed by the seed (key bytes 0 to

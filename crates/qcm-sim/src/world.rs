@@ -18,6 +18,10 @@ const MOVE_ATTEMPTS: usize = 64;
 /// gap between the wall and the edge more often.
 const PUSH_ATTEMPTS: usize = 8;
 
+/// Directions drawn for a knocked object before the knock is skipped: as for a push, only in a
+/// corner, against the wall or beside the robot's body do many directions not fit.
+const KNOCK_ATTEMPTS: usize = 8;
+
 /// The uniform draws of one step, each kind of fault at its own fixed position so that enabling
 /// one does not shift the draws of another: the left and right wheels' slip, then the chances of
 /// a knock, a move of the object, a push and the wall closing. One stream serves them all, so a
@@ -209,7 +213,7 @@ impl World {
             at_step == Some(step_idx) || chance < probability
         };
         if happens(f.knock_at_step, draws.knock, f.knock_probability) {
-            self.knock();
+            self.knock(&mut stream(f.seed, step_idx, Purpose::Knock));
         }
         if happens(
             f.move_object_at_step,
@@ -230,12 +234,29 @@ impl World {
         }
     }
 
-    /// The held object drops where it is; like a drop at the wall, it is not gripped again until
-    /// it has left the gripper sensor.
-    fn knock(&mut self) {
-        if self.holding {
-            self.holding = false;
-            self.regrip_blocked = true;
+    /// The held object is knocked out of the gripper: it lands `knock_distance_m` from the
+    /// gripper centre, in the first of [`KNOCK_ATTEMPTS`] random directions where its disc fits
+    /// (inside the arena, clear of the robot's body and, while the wall stands, neither
+    /// overlapping nor crossing the wall ring), and the grip reflex is armed at once. An object
+    /// knocked out of a gripper does not stay in it: were it left where it was with the reflex
+    /// disarmed (as after a drop at the wall), the robot would see the object in its gripper, not
+    /// held, with nothing it observes to say why the reflex does not close. With nothing held, or
+    /// no direction that fits, the knock is skipped.
+    fn knock(&mut self, rng: &mut ChaCha8Rng) {
+        if !self.holding {
+            return;
+        }
+        let p = self.params;
+        let gripper = self.gripper_centre();
+        for _ in 0..KNOCK_ATTEMPTS {
+            let to = gripper + unit_from_deg(360.0 * unit(rng)) * p.faults.knock_distance_m;
+            let clear_of_body = to.distance(self.robot) >= p.robot_radius_m + p.object_radius_m;
+            if clear_of_body && self.fits(gripper, to, p.object_radius_m) {
+                self.object = to;
+                self.holding = false;
+                self.regrip_blocked = false;
+                return;
+            }
         }
     }
 
@@ -519,6 +540,7 @@ fn validate_faults(f: &Faults) -> Result<(), SimError> {
     positive("faults.left_wheel_scale", f.left_wheel_scale)?;
     positive("faults.right_wheel_scale", f.right_wheel_scale)?;
     fraction("faults.knock_probability", f.knock_probability)?;
+    non_negative("faults.knock_distance_m", f.knock_distance_m)?;
     fraction("faults.move_object_probability", f.move_object_probability)?;
     fraction("faults.push_probability", f.push_probability)?;
     non_negative("faults.push_distance_m", f.push_distance_m)?;

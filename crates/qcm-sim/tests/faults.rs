@@ -501,8 +501,9 @@ fn slip_shortens_the_distance_driven() {
 }
 
 #[test]
-fn a_knock_drops_the_held_object_where_it_is() {
+fn a_knock_throws_the_held_object_out_of_the_gripper() {
     let faults = Faults {
+        seed: 4,
         knock_at_step: Some(80),
         ..Faults::default()
     };
@@ -511,20 +512,99 @@ fn a_knock_drops_the_held_object_where_it_is() {
     assert!(world.holding());
     world.step(WheelCommand::FORWARD);
     assert!(!world.holding());
-    assert_eq!(
-        world.object(),
-        world.gripper_centre(),
-        "dropped where it was"
-    );
     assert_eq!(world.observe().holding, 0.0);
-    // Not gripped again while it is still in the gripper sensor.
-    let dropped_at = world.object();
-    run(&mut world, WheelCommand::FORWARD, 5);
+    let knocked_to = world.object();
+    let from_gripper_m = knocked_to.distance(world.gripper_centre());
+    assert!((from_gripper_m - 0.10).abs() < EPS, "{from_gripper_m}");
+    assert!(
+        knocked_to.distance(world.robot()) >= 0.14,
+        "clear of the body"
+    );
+    // It stays where it landed while the robot stands still, and the reflex grips it as soon as
+    // the gripper reaches it: nothing the robot does not observe keeps it from gripping.
+    run(&mut world, WheelCommand::STOP, 30);
     assert!(!world.holding());
-    assert_eq!(world.object(), dropped_at);
-    // Once it has left the sensor, backing up over it grips it again.
-    run(&mut world, WheelCommand::FORWARD, 20);
-    run(&mut world, WheelCommand::new(-1.0, -1.0), 25);
+    assert_eq!(world.object(), knocked_to);
+    let obs = world.observe();
+    let turn = if obs.or_obj > 0.0 {
+        WheelCommand::TURN_LEFT
+    } else {
+        WheelCommand::TURN_RIGHT
+    };
+    for _ in 0..240 {
+        if world.holding() {
+            break;
+        }
+        let obs = world.observe();
+        let facing = obs.or_obj.abs() < 1.0;
+        world.step(match (facing, obs.dist_obj > 0.2) {
+            (false, _) => turn,
+            (true, true) => WheelCommand::FORWARD,
+            (true, false) => WheelCommand::new(-1.0, -1.0),
+        });
+    }
+    assert!(world.holding());
+}
+
+/// A knock lands the object on a free place or not at all: never in the wall ring, never
+/// under the robot's body, never out of the arena, whatever the seed.
+#[test]
+fn a_knocked_object_lands_where_it_fits() {
+    // Held 0.06 m outside the wall ring: half the directions would land it on the wall.
+    let near_wall = Layout {
+        robot: Vec2::new(1.74, 1.0),
+        object: Vec2::new(1.94, 1.0),
+        ..layout()
+    };
+    let mut n_knocked = 0;
+    for seed in 0..200 {
+        let faults = Faults {
+            seed,
+            knock_at_step: Some(20),
+            ..Faults::default()
+        };
+        let mut world = world_with(faults, near_wall);
+        run(&mut world, WheelCommand::STOP, 20);
+        assert!(world.holding());
+        world.step(WheelCommand::STOP);
+        let p = world.params();
+        let object = world.object();
+        assert!(
+            p.disc_inside_arena(object, p.object_radius_m),
+            "seed {seed}"
+        );
+        assert!(
+            !p.overlaps_wall(world.green(), object, p.object_radius_m),
+            "seed {seed}: {object}"
+        );
+        assert!(
+            object.distance(world.green()) > p.wall_radius_m,
+            "seed {seed}"
+        );
+        if !world.holding() {
+            n_knocked += 1;
+            assert!(
+                object.distance(world.robot()) >= p.robot_radius_m + p.object_radius_m,
+                "seed {seed}"
+            );
+        }
+    }
+    assert!(n_knocked > 190, "most knocks find a place: {n_knocked}");
+}
+
+/// A knock shorter than the gripper sensor undoes itself: the reflex grips the object again
+/// at the next step.
+#[test]
+fn a_knock_within_the_gripper_sensor_is_gripped_again() {
+    let faults = Faults {
+        knock_at_step: Some(80),
+        knock_distance_m: 0.02,
+        ..Faults::default()
+    };
+    let mut world = world_with(faults, object_ahead());
+    run(&mut world, WheelCommand::FORWARD, 81);
+    assert!(!world.holding());
+    world.step(WheelCommand::STOP);
     assert!(world.holding());
 }
 
