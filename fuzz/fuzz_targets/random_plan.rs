@@ -116,6 +116,7 @@ fn model_spec(u: &mut Unstructured) -> Result<ModelSpec> {
             angle,
             unit: String::new(),
             bearing: None,
+            derivative: None,
             says: u.arbitrary::<bool>()?.then(|| format!("reach {name}")),
             doc: String::new(),
         });

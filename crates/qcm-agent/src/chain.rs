@@ -61,7 +61,11 @@ pub fn fold_corrections(full: &[ChainEntry]) -> FoldedChain {
     let same = |a: &ChainEntry, b: &ChainEntry| a.var == b.var && a.actions == b.actions;
     for (entry, &steps) in full.iter().zip(&held) {
         let n = folded.len();
-        if n >= 2 && same(&folded[n - 2].0, entry) && folded[n - 1].1 < folded[n - 2].1 {
+        if n >= 2
+            && same(&folded[n - 2].0, entry)
+            && folded[n - 1].0.var != entry.var
+            && folded[n - 1].1 < folded[n - 2].1
+        {
             let Some((between, between_steps)) = folded.pop() else {
                 continue;
             };

@@ -269,6 +269,14 @@ pub enum ModelErrorKind {
         /// The variable that declares it.
         of: String,
     },
+    /// A `derivative` that is not another state variable.
+    #[error("derivative `{name}` of `{of}` must be another state variable")]
+    DerivativeNotState {
+        /// The derivative as written.
+        name: String,
+        /// The variable that declares it.
+        of: String,
+    },
     /// A rate whose key is not a row of the relation's table, or whose value is not a finite
     /// number >= 0.
     #[error(

@@ -19,7 +19,7 @@ impl Model {
     ///     name: "heater".into(),
     ///     actions: vec![ActionSpec { name: "power".into(), values: "0+".into(), doc: String::new() }],
     ///     states: vec![StateSpec { name: "temp".into(), min: f64::NEG_INFINITY, max: f64::INFINITY, angle: false,
-    ///         unit: "C".into(), bearing: None, says: None, doc: String::new() }],
+    ///         unit: "C".into(), bearing: None, says: None, derivative: None, doc: String::new() }],
     ///     relations: vec![RelationSpec {
     ///         target: "d_temp".into(),
     ///         parents: vec!["power".into()],

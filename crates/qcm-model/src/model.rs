@@ -64,6 +64,9 @@ pub struct Variable {
     pub unit: String,
     /// The orientation variable that points at the same target as this distance.
     pub bearing: Option<VarId>,
+    /// The state whose value is this one's rate of change per second (a position's velocity),
+    /// when the model declares it.
+    pub derivative: Option<VarId>,
     /// Its change variable `d_<name>`, for states and discrete variables.
     pub change: Option<VarId>,
     /// Plain-language phrase for reaching any goal on it.

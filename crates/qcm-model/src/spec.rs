@@ -88,6 +88,11 @@ pub struct StateSpec {
     /// The plain-language phrase for reaching a goal on this variable ("go to the red button").
     #[serde(default)]
     pub says: Option<String>,
+    /// The state whose value is this one's rate of change, in this one's unit per second (a
+    /// position's velocity): the pair is a second-order chain, and a planner may reason over its
+    /// momentum (QSIM's `DERIV` constraint). Default: none.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub derivative: Option<String>,
     /// What the variable is.
     #[serde(default)]
     pub doc: String,

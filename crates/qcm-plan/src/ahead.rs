@@ -158,21 +158,26 @@ impl<'m> Planner<'m> {
     }
 }
 
-/// The stretches a value passes moving from `from` to `to`: for each landmark the relation
-/// places on it in between, in travel order, the landmark and a point beyond it (midway to the
-/// next landmark or the target).
-pub(crate) fn stretches(relation: &Relation, var: VarId, from: f64, to: f64) -> Vec<(f64, f64)> {
-    let (lo, hi) = (from.min(to), from.max(to));
-    let mut cuts: Vec<f64> = relation
+/// The bounds that the range conditions of `relation`'s regions put on `var` (with repeats).
+pub(crate) fn landmarks_on(relation: &Relation, var: VarId) -> impl Iterator<Item = f64> + '_ {
+    relation
         .regions
         .iter()
         .flat_map(|r| &r.when.conditions)
-        .filter(|(k, _)| *k == var)
+        .filter(move |(k, _)| *k == var)
         .filter_map(|(_, c)| match c {
             Condition::InRange(range) => Some([range.min(), range.max()]),
             Condition::SignIn(_) => None,
         })
         .flatten()
+}
+
+/// The stretches a value passes moving from `from` to `to`: for each landmark the relation
+/// places on it in between, in travel order, the landmark and a point beyond it (midway to the
+/// next landmark or the target).
+pub(crate) fn stretches(relation: &Relation, var: VarId, from: f64, to: f64) -> Vec<(f64, f64)> {
+    let (lo, hi) = (from.min(to), from.max(to));
+    let mut cuts: Vec<f64> = landmarks_on(relation, var)
         .filter(|x| lo < *x && *x < hi)
         .collect();
     cuts.sort_by(f64::total_cmp);

@@ -142,5 +142,14 @@ pub fn render_via(model: &Model, link: &Link) -> String {
             relation_name(relation),
             region_name(region)
         ),
+        Via::Momentum { relation, enough } => format!(
+            "momentum of {}: {}",
+            relation_name(relation),
+            if enough {
+                "enough energy to get there"
+            } else {
+                "not enough energy yet, swing"
+            }
+        ),
     }
 }

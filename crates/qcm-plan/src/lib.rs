@@ -17,7 +17,8 @@
 //! Where to read: `planner.rs` is Algorithms 1 and 2 (the traversal, Qinverse, getContext);
 //! `plan.rs` what a plan holds; `reach.rs` the face-first rules (the reach rule and the paper's
 //! anti-orbit rule); `ahead.rs` the look-ahead and row room that learned models need;
-//! `conflict.rs` the goal states that latch or conflict; `explain.rs` the plain-language
+//! `conflict.rs` the goal states that latch or conflict; `momentum.rs` second-order chains (a
+//! value and its declared derivative) and the swing a slope needs; `explain.rs` the plain-language
 //! renderings; `replan.rs` the [`Replanner`], which plans again only when the abstract state
 //! changes and returns the same plans.
 
@@ -25,6 +26,7 @@ mod ahead;
 mod conflict;
 mod explain;
 mod goal;
+mod momentum;
 mod plan;
 mod planner;
 mod reach;

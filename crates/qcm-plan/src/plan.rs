@@ -144,6 +144,16 @@ pub enum Via {
         /// The landmark the value could not pass otherwise.
         at: f64,
     },
+    /// The value before this link has a declared derivative (this link's variable), and the
+    /// derivative is pushed this way because of the energy the second-order chain has (see
+    /// [`PlanOptions::momentum`]): `enough` to reach the target pushing toward it from now on,
+    /// or not, and then the way the derivative points (a swing that builds up energy).
+    Momentum {
+        /// The derivative's change relation, whose rates give the acceleration.
+        relation: RelId,
+        /// Whether pushing toward the target from now on gets the value there.
+        enough: bool,
+    },
 }
 
 /// One link of a subgoal chain.
@@ -297,6 +307,16 @@ pub struct PlanOptions {
     pub face_floor_deg: f64,
     /// Longest chain followed before the branch is cut as a loop (default 64).
     pub max_depth: usize,
+    /// Second-order chains (the default): a value whose model declares a `derivative` (a
+    /// position and its velocity) is moved through the energy of the pair, not region by region.
+    /// The derivative's change relation, with its rates, is an acceleration along the value's
+    /// axis; the value is pushed toward its target when, pushing that way from now on, the
+    /// potential of that acceleration stays below the energy all the way there, and otherwise
+    /// the derivative is pushed the way it points (away from the target from rest), a swing
+    /// that builds up energy. `false`: the paper's traversal, which oscillates at the foot of a
+    /// slope the action cannot climb. Where the model leaves an acceleration undetermined (a
+    /// row with more than one sign, a moving row without a rate), the paper's traversal is used.
+    pub momentum: bool,
 }
 
 impl Default for PlanOptions {
@@ -307,6 +327,7 @@ impl Default for PlanOptions {
             step_s: None,
             face_floor_deg: 0.0,
             max_depth: 64,
+            momentum: true,
         }
     }
 }

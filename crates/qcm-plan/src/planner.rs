@@ -228,6 +228,18 @@ impl<'m> Planner<'m> {
                     }
                     return;
                 }
+                if self.options.momentum && var.derivative.is_some() {
+                    let choice = self.momentum_choice(subgoal.var, target, state);
+                    state.record(plan, || Guard::Momentum {
+                        var: subgoal.var,
+                        target,
+                        choice,
+                    });
+                    if let Some(momentum) = choice {
+                        self.swing(chain, subgoal.var, momentum, state, plan);
+                        return;
+                    }
+                }
                 let desired = Sign::of(step);
                 let Some(change) = var.change else {
                     plan.block(chain, Reason::NoRelation);

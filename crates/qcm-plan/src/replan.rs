@@ -11,7 +11,9 @@
 //!   ends, which the look-ahead reads);
 //! - the order of rows by the room they leave (the rate times room ranking);
 //! - the reach rule's facing subgoal (the line's offset, the tolerance, the state predicted after
-//!   the turn).
+//!   the turn);
+//! - the momentum rule's decision (the energy of a value and its derivative against the
+//!   potential ahead).
 //!
 //! A later state with the same cells whose guards all give what they gave gets the same plan,
 //! because the traversal is a deterministic function of what it reads. It is reused; anything
@@ -24,6 +26,7 @@ use qcm_algebra::{Condition, Sign};
 use qcm_model::{RegionIdx, RelId, VarId};
 
 use crate::goal::{Goal, Subgoal, Target, remaining};
+use crate::momentum::Momentum;
 use crate::plan::{Link, Plan, State, Walk};
 use crate::planner::Planner;
 
@@ -75,6 +78,16 @@ pub(crate) enum Guard {
         /// Whether it paid.
         pays: bool,
     },
+    /// The momentum rule's decision for a value with a declared derivative
+    /// ([`Planner::momentum_choice`]).
+    Momentum {
+        /// The value.
+        var: VarId,
+        /// Its target.
+        target: Target,
+        /// What the rule decided.
+        choice: Option<Momentum>,
+    },
 }
 
 impl Guard {
@@ -113,6 +126,11 @@ impl Guard {
                 now == *candidate
                     && now.is_none_or(|c| planner.pays_to_face(c.var, *change, state) == *pays)
             }
+            Guard::Momentum {
+                var,
+                target,
+                choice,
+            } => planner.momentum_choice(*var, *target, &Walk::of(state)) == *choice,
         }
     }
 }

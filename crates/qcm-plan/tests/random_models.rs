@@ -125,6 +125,7 @@ fn model_of(r: &Recipe) -> ModelSpec {
                 angle: false,
                 unit: String::new(),
                 bearing: None,
+                derivative: None,
                 says: None,
                 doc: String::new(),
             })

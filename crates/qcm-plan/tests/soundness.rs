@@ -177,6 +177,14 @@ fn justify(model: &Model, prev: &Subgoal, link: &Link, state: &State) -> Result<
     };
     match link.via {
         Via::Goal => Err("a goal link inside a chain".into()),
+        // The momentum rule's own test (`momentum.rs`) judges its decisions; here: the link is
+        // about the previous value's declared derivative, pushed one way.
+        Via::Momentum { .. } => {
+            let ok = model.var(prev.var()).derivative == Some(here.var())
+                && sign_of_link.is_some_and(|s| s != Sign::Zero);
+            ok.then_some(())
+                .ok_or_else(|| "a momentum link that is not to the value's derivative".into())
+        }
         Via::Change => {
             let var = model.var(prev.var());
             if var.change != Some(here.var()) || holds(model, prev, state) {
@@ -360,6 +368,7 @@ fn kind(via: Via) -> &'static str {
         Via::Context { .. } => "context",
         Via::AntiOrbit => "facing",
         Via::Ahead { .. } => "ahead",
+        Via::Momentum { .. } => "momentum",
     }
 }
 

@@ -5,6 +5,7 @@ use std::path::{Path, PathBuf};
 use qcm_drive::Persistence;
 use qcm_model::source::{Location, RonText, Span};
 use qcm_sim::{Layout, WorldParams};
+use qcm_swing::{SwingParams, SwingSetup};
 use qcm_tank::{TankParams, TankSetup};
 use serde::{Deserialize, Serialize};
 
@@ -30,6 +31,10 @@ pub struct ScenarioSpec {
     /// has no `layout` and no `world`.
     #[serde(default)]
     pub tank: Option<TankSpec>,
+    /// The swing world instead of the robot's (a cart in a valley, see `qcm_swing`): its setup
+    /// and parameters. A scenario with a swing has no `layout` and no `world`.
+    #[serde(default)]
+    pub swing: Option<SwingSpec>,
     /// A world in another process instead of the robot's (see `qcm_process` for the protocol).
     /// A scenario with a process has no `layout` and no `world`.
     #[serde(default)]
@@ -53,6 +58,17 @@ pub struct TankSpec {
     /// Sizes and rates; every field has a default.
     #[serde(default)]
     pub params: TankParams,
+}
+
+/// The swing world of a scenario (see `qcm_swing`).
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SwingSpec {
+    /// Position and velocity at the start.
+    pub setup: SwingSetup,
+    /// The track and its physics; every field has a default.
+    #[serde(default)]
+    pub params: SwingParams,
 }
 
 /// A world in another process.
@@ -195,24 +211,24 @@ impl ScenarioFile {
                 })?;
         let file = ScenarioFile { path, source, spec };
         let misfit = |field: &str, message: &str| file.invalid(field, message);
-        let other_world = if file.spec.tank.is_some() {
-            Some("tank")
-        } else if file.spec.process.is_some() {
-            Some("process")
-        } else {
-            None
-        };
+        let others = [
+            ("tank", file.spec.tank.is_some()),
+            ("swing", file.spec.swing.is_some()),
+            ("process", file.spec.process.is_some()),
+        ];
+        let written: Vec<&str> = others.iter().filter(|(_, w)| *w).map(|(k, _)| *k).collect();
+        let other_world = written.first().copied();
         match (other_world, file.is_written("layout")) {
-            _ if file.spec.tank.is_some() && file.spec.process.is_some() => {
+            _ if written.len() > 1 => {
                 return Err(misfit(
-                    "process",
-                    "a scenario has a `tank` or a `process`, not both",
+                    written[1],
+                    "a scenario has one of `tank`, `swing` and `process`, not two",
                 ));
             }
             (None, false) => {
                 return Err(misfit(
                     "name",
-                    "the scenario has neither a `layout` (the robot's world) nor a `tank` nor a `process`",
+                    "the scenario has neither a `layout` (the robot's world) nor a `tank`, a `swing` or a `process`",
                 ));
             }
             (Some(kind), true) => {

@@ -36,7 +36,7 @@ pub use curve::{
 };
 pub use error::{ScenarioError, Style};
 pub use explore::{Exploration, ExploreOptions, Policy, explore, schema_of};
-pub use file::{ControlSpec, GoalSpec, ScenarioFile, ScenarioSpec, TankSpec};
+pub use file::{ControlSpec, GoalSpec, ScenarioFile, ScenarioSpec, SwingSpec, TankSpec};
 pub use layouts::{
     Clearances, LayoutClass, LayoutError, LayoutViolation, MAX_ATTEMPTS, check_layout, classify,
     random_layout, random_layouts,

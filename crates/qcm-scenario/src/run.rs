@@ -7,11 +7,12 @@ use qcm_model::{Model, VarId};
 use qcm_plan::{Goal, GoalError, PlanOptions, Subgoal};
 use qcm_sim::math::Vec2;
 use qcm_sim::{Observation, SimError, World};
+use qcm_swing::{Swing, SwingError};
 use qcm_tank::{Tank, TankError};
 use serde::Serialize;
 
 use crate::error::ScenarioError;
-use crate::file::{GoalSpec, ProcessSpec, ScenarioFile, TankSpec};
+use crate::file::{GoalSpec, ProcessSpec, ScenarioFile, SwingSpec, TankSpec};
 use crate::robot::RobotWorld;
 use qcm_process::ProcessWorld;
 
@@ -135,14 +136,15 @@ impl Scenario {
         }
         // Another world's actions are its own (the tank's valve and heater); the robot's is
         // the one the drive skill executes.
-        let action_name = match spec.tank.is_some() || spec.process.is_some() {
-            true => model
-                .actions()
-                .next()
-                .map(|id| model.name(id).to_owned())
-                .unwrap_or_default(),
-            false => spec.control.action.clone(),
-        };
+        let action_name =
+            match spec.tank.is_some() || spec.swing.is_some() || spec.process.is_some() {
+                true => model
+                    .actions()
+                    .next()
+                    .map(|id| model.name(id).to_owned())
+                    .unwrap_or_default(),
+                false => spec.control.action.clone(),
+            };
         let action = model
             .id(&action_name)
             .filter(|id| model.actions().any(|a| a == *id))
@@ -156,9 +158,10 @@ impl Scenario {
                 name: spec.control.action.clone(),
             })?;
         // A process names its observations only once it runs: they are bound then.
-        let observed: &[&str] = match spec.tank {
-            Some(_) => &qcm_tank::OBSERVED,
-            None => &Observation::NAMES,
+        let observed: &[&str] = match (spec.tank, spec.swing) {
+            (Some(_), _) => &qcm_tank::OBSERVED,
+            (_, Some(_)) => &qcm_swing::OBSERVED,
+            _ => &Observation::NAMES,
         };
         if let Some(name) = model
             .observed()
@@ -296,10 +299,13 @@ fn plain_plan(chain: &[ChainEntry]) -> Vec<String> {
 }
 
 /// Runs the closed loop until the goal holds, the plan runs out, or the step budget is spent:
-/// in the robot simulator, or in the tank when the scenario has a `tank`.
+/// in the robot simulator, or in the tank, the swing or the process the scenario names.
 pub fn run(scenario: &Scenario) -> Result<Run, ScenarioError> {
     if let Some(tank) = &scenario.file.spec.tank {
         return run_tank(scenario, tank);
+    }
+    if let Some(swing) = &scenario.file.spec.swing {
+        return run_swing(scenario, swing);
     }
     if let Some(process) = &scenario.file.spec.process {
         return run_process(scenario, process);
@@ -390,6 +396,25 @@ fn run_tank(scenario: &Scenario, tank: &TankSpec) -> Result<Run, ScenarioError> 
         scenario.invalid(field, &source.to_string())
     })?;
     run_other(scenario, &mut world, |_| Ok(()))
+}
+
+/// The closed loop in the swing world.
+fn run_swing(scenario: &Scenario, swing: &SwingSpec) -> Result<Run, ScenarioError> {
+    let mut world = swing_world(scenario, swing)?;
+    run_other(scenario, &mut world, |_| Ok(()))
+}
+
+/// The swing world of a scenario, or an error at the field it is about.
+pub(crate) fn swing_world(scenario: &Scenario, swing: &SwingSpec) -> Result<Swing, ScenarioError> {
+    Swing::new(swing.params, swing.setup).map_err(|source| {
+        let field = match &source {
+            SwingError::NotPositive { field, .. }
+            | SwingError::NotFinite { field, .. }
+            | SwingError::OffTrack { field, .. } => *field,
+            _ => "swing",
+        };
+        scenario.invalid(field, &source.to_string())
+    })
 }
 
 /// The closed loop in a world other than the robot's, and its report (no drawing, no

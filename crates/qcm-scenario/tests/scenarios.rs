@@ -82,6 +82,16 @@ fn tank_chains() {
     });
 }
 
+/// The world that needs a swing: the chain shows the swings (`vel -> -`, `vel -> +`).
+#[test]
+fn swing_chains() {
+    insta::glob!("../../..", "scenarios/swing/*.ron", |path| {
+        insta::with_settings!({ omit_expression => true }, {
+            insta::assert_snapshot!(check(path));
+        });
+    });
+}
+
 /// The canonical task in a world that is not perfect (noise, dropouts, slip, knocks, the wall
 /// closing again): recovery comes from the model, and the chain shows it.
 #[test]
@@ -115,6 +125,12 @@ fn all_attain(folder: &str) {
 #[test]
 fn every_tank_scenario_attains_its_goal() {
     all_attain("scenarios/tank");
+}
+
+/// A second-order world, with the same loop: every swing scenario attains its goal.
+#[test]
+fn every_swing_scenario_attains_its_goal() {
+    all_attain("scenarios/swing");
 }
 
 #[test]

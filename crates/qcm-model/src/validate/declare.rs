@@ -49,6 +49,7 @@ impl Variable {
             angle: false,
             unit: String::new(),
             bearing: None,
+            derivative: None,
             change: None,
             says: None,
             says_by_sign: BTreeMap::new(),
@@ -82,6 +83,7 @@ impl Builder {
         }
         for s in &expanded.states {
             self.resolve_bearing(s);
+            self.resolve_derivative(s);
         }
     }
 
@@ -187,6 +189,36 @@ impl Builder {
                 ModelErrorKind::UnknownVariable {
                     name: bearing.clone(),
                     role: format!("the bearing of {}", s.item.name),
+                },
+                site,
+            )),
+        }
+    }
+
+    fn resolve_derivative(&mut self, s: &Sited<StateSpec>) {
+        let (Some(derivative), Some(id)) =
+            (&s.item.derivative, self.by_name.get(&s.item.name).copied())
+        else {
+            return;
+        };
+        let site = s.site.with(Detail::Literal(
+            s.raw.derivative.clone().unwrap_or_default(),
+        ));
+        match self.by_name.get(derivative).copied() {
+            Some(d) if d != id && self.variables[d.0].kind == VarKind::State => {
+                self.variables[id.0].derivative = Some(d)
+            }
+            Some(_) => self.problems.push((
+                ModelErrorKind::DerivativeNotState {
+                    name: derivative.clone(),
+                    of: s.item.name.clone(),
+                },
+                site,
+            )),
+            None => self.problems.push((
+                ModelErrorKind::UnknownVariable {
+                    name: derivative.clone(),
+                    role: format!("the derivative of {}", s.item.name),
                 },
                 site,
             )),

@@ -183,6 +183,7 @@ impl Expanded {
             let item = StateSpec {
                 name: sub(&s.name),
                 bearing: s.bearing.as_deref().map(sub),
+                derivative: s.derivative.as_deref().map(sub),
                 says: s.says.as_deref().map(sub),
                 doc: sub(&s.doc),
                 ..s.clone()

@@ -1,0 +1,139 @@
+//! The world that needs a swing, end to end: the hand-written model gets the cart over the hill
+//! from every start in the valley, with the same loop as every world; the paper's traversal
+//! (no momentum rule) never does; and the steps are of the order of the energy-pumping
+//! controller written for this world alone.
+
+use qcm_agent::{AgentOptions, Binding, Outcome};
+use qcm_algebra::Sign;
+use qcm_plan::{Goal, PlanOptions, Subgoal};
+use qcm_scenario::Scenario;
+use qcm_swing::{Swing, SwingParams, SwingSetup, pump};
+
+mod common;
+
+fn scenario(name: &str) -> Scenario {
+    Scenario::load(common::repo("scenarios/swing").join(name)).unwrap_or_else(|e| panic!("{e}"))
+}
+
+/// Starts at rest across the valley (the mountain car's usual start range, -0.6 to -0.4 m).
+fn starts() -> Vec<SwingSetup> {
+    (0..=20)
+        .map(|i| SwingSetup {
+            pos_m: -0.6 + 0.01 * f64::from(i),
+            vel_m_s: 0.0,
+        })
+        .collect()
+}
+
+/// The agent's run from `setup` to `goal` with the scenario's model: its outcome and steps.
+fn agent(scenario: &Scenario, goal: &Goal, setup: SwingSetup, momentum: bool) -> (Outcome, u64) {
+    let mut world = Swing::new(SwingParams::default(), setup).expect("a start on the track");
+    let binding = Binding::new(&scenario.model, &world).expect("binds");
+    let options = AgentOptions {
+        plan: PlanOptions {
+            momentum,
+            ..PlanOptions::default()
+        },
+        max_steps: 2000,
+        ..AgentOptions::default()
+    };
+    let done = qcm_agent::run(
+        &mut world,
+        &binding,
+        &scenario.model,
+        goal,
+        &options,
+        |_, _| {},
+    );
+    (done.outcome, done.steps)
+}
+
+/// The pumping controller's steps from `setup` until `done` holds, within 2000.
+fn pumped(setup: SwingSetup, done: impl Fn(f64) -> bool) -> Option<u64> {
+    let mut world = Swing::new(SwingParams::default(), setup).expect("a start on the track");
+    (1..=2000).find(|_| {
+        world.advance(pump(world.vel_m_s()));
+        done(world.pos_m())
+    })
+}
+
+fn median(mut xs: Vec<u64>) -> u64 {
+    xs.sort_unstable();
+    xs[xs.len() / 2]
+}
+
+#[test]
+fn the_cart_gets_over_the_hill_from_every_start_and_the_papers_traversal_never_does() {
+    let s = scenario("over_the_hill.ron");
+    let mut steps = Vec::new();
+    for setup in starts() {
+        let (outcome, n) = agent(&s, &s.goal, setup, true);
+        assert_eq!(outcome, Outcome::Attained, "from {setup:?}");
+        steps.push(n);
+        // Without the momentum rule it climbs, rolls back, and climbs again, for ever.
+        let (outcome, _) = agent(&s, &s.goal, setup, false);
+        assert_ne!(
+            outcome,
+            Outcome::Attained,
+            "the paper's traversal from {setup:?}"
+        );
+    }
+    let pump: Vec<u64> = starts()
+        .into_iter()
+        .map(|setup| pumped(setup, |x| x >= 0.5).expect("the pump gets there"))
+        .collect();
+    // Of the order of the controller written for this world (measured: README).
+    assert!(
+        median(steps.clone()) <= median(pump.clone()) * 5 / 4,
+        "agent {steps:?}, pump {pump:?}"
+    );
+}
+
+#[test]
+fn the_cart_gets_up_the_left_end_too() {
+    let s = scenario("up_the_left.ron");
+    for setup in starts() {
+        let (outcome, _) = agent(&s, &s.goal, setup, true);
+        assert_eq!(outcome, Outcome::Attained, "from {setup:?}");
+    }
+}
+
+/// The swing is in the chain: the velocity is pushed away from the target first, then toward it.
+#[test]
+fn the_chain_shows_the_swing() {
+    let s = scenario("over_the_hill.ron");
+    let report = qcm_scenario::run(&s).expect("runs").report;
+    let signs: Vec<String> = report
+        .chain
+        .iter()
+        .map(|e| format!("{} {}", e.var, e.actions[0].sign))
+        .collect();
+    assert!(report.success);
+    assert!(signs.len() >= 3, "{signs:?}");
+    assert!(signs.iter().all(|e| e.starts_with("vel ")), "{signs:?}");
+    assert!(signs.windows(2).all(|w| w[0] != w[1]), "{signs:?}");
+    assert_eq!(signs.last().map(String::as_str), Some("vel +"), "{signs:?}");
+}
+
+/// Where no swing is needed, none is made: into the valley the cart is pushed straight there.
+#[test]
+fn no_swing_where_pushing_toward_the_target_gets_there() {
+    let s = scenario("into_the_valley.ron");
+    let report = qcm_scenario::run(&s).expect("runs").report;
+    assert!(report.success);
+    assert_eq!(report.chain.len(), 1);
+    assert_eq!(report.chain[0].actions[0].sign, Sign::Minus);
+    let goal = Goal(vec![
+        Subgoal::ranged(&s.model, "pos", -0.7, -0.6).expect("a goal on pos"),
+    ]);
+    let (outcome, _) = agent(
+        &s,
+        &goal,
+        SwingSetup {
+            pos_m: -0.3,
+            vel_m_s: 0.0,
+        },
+        true,
+    );
+    assert_eq!(outcome, Outcome::Attained);
+}
