@@ -104,6 +104,15 @@ pub enum TraceErrorKind {
         /// This row's time.
         now: f64,
     },
+    /// Two rows further apart in time than an `f64` holds: their step, which the learner's
+    /// rates are per, would be infinite.
+    #[error("the step from {previous} to {now} is more seconds than a number holds")]
+    StepTooLong {
+        /// The previous row's time.
+        previous: f64,
+        /// This row's time.
+        now: f64,
+    },
 }
 
 /// A trace: named columns of numbers, cut into episodes; [`read_trace`] reads one from CSV and
@@ -118,6 +127,8 @@ pub enum TraceErrorKind {
 ///   columns: `episode` (rows with different values belong to different episodes) and
 ///   `time_s` (seconds; must increase within an episode).
 /// - One row is one time step. An empty line also ends an episode.
+/// - The time between two rows of an episode must be a finite number of seconds (times from
+///   `-1e308` to `1e308` are each finite, but the step between them is not).
 /// - Values are numbers. Action values are signs, written `-1`, `0`, `1` (or `-`, `0`, `+`).
 ///   Discrete values are signs of their value (`0` and `1` for yes/no). States are any finite
 ///   number.
@@ -125,8 +136,13 @@ pub enum TraceErrorKind {
 /// The reader rejects, with the file, the row (1-based line number), the column (in characters)
 /// and the column's name:
 /// a wrong number of fields, a field that is not a number, NaN or infinity, an action value
-/// that is not a sign, time going backwards, a column that the schema does not know, and a
-/// schema variable that has no column.
+/// that is not a sign, time going backwards or by a step too long for a number, a column that
+/// the schema does not know, and a schema variable that has no column.
+///
+/// A trace read is written back as it was read: the same columns, episodes and times (each
+/// number in the shortest form that reads back as the same `f64`), so it reads again as an
+/// equal trace, `step_s` included. A trace built in code has no times of its own; the writer
+/// gives its rows `row_idx * step_s`.
 #[derive(Debug, Clone, PartialEq, Default)]
 pub struct Trace {
     /// Column names, in file order (without `episode` and `time_s`).
@@ -134,9 +150,11 @@ pub struct Trace {
     /// Episodes, each a list of rows; each row has one value per column.
     pub episodes: Vec<Vec<Vec<f64>>>,
     /// Seconds from one row to the next, when known: read as the median step of a `time_s`
-    /// column, and written as one. Learned rates are per second when it is known, per row
-    /// otherwise.
+    /// column. Learned rates are per second when it is known, per row otherwise.
     pub step_s: Option<f64>,
+    /// The `time_s` of every row as read, one list per episode (empty for a trace built in
+    /// code). An episode whose rows have changed since is written with times from `step_s`.
+    times_s: Vec<Vec<f64>>,
 }
 
 impl Trace {
@@ -146,6 +164,7 @@ impl Trace {
             columns,
             episodes: Vec::new(),
             step_s: None,
+            times_s: Vec::new(),
         }
     }
 
@@ -174,11 +193,28 @@ impl Trace {
         }
     }
 
-    /// The trace as CSV with an `episode` column (and a `time_s` column when the step is
-    /// known); the same trace gives the same bytes.
+    /// The trace as CSV with an `episode` column, and a `time_s` column when every episode has
+    /// times: those it was read with, or else `row_idx * step_s` when the step is known. The same
+    /// trace gives the same bytes.
     pub fn to_csv(&self) -> String {
+        let times: Option<Vec<Vec<f64>>> = self
+            .episodes
+            .iter()
+            .enumerate()
+            .map(
+                |(episode_idx, episode)| match self.times_s.get(episode_idx) {
+                    Some(read) if read.len() == episode.len() => Some(read.clone()),
+                    _ => self
+                        .step_s
+                        .map(|step_s| (0..episode.len()).map(|i| i as f64 * step_s).collect()),
+                },
+            )
+            .collect();
+        // A trace with no rows has times for none of them: the column is written when the
+        // trace says it has a step or was read with times.
+        let times = times.filter(|_| self.step_s.is_some() || !self.times_s.is_empty());
         let mut out = String::from("episode");
-        if self.step_s.is_some() {
+        if times.is_some() {
             out.push_str(",time_s");
         }
         for c in &self.columns {
@@ -189,8 +225,8 @@ impl Trace {
         for (episode_idx, episode) in self.episodes.iter().enumerate() {
             for (row_idx, row) in episode.iter().enumerate() {
                 let _ = write!(out, "{episode_idx}");
-                if let Some(step_s) = self.step_s {
-                    let _ = write!(out, ",{}", row_idx as f64 * step_s);
+                if let Some(time_s) = times.as_ref().and_then(|t| t[episode_idx].get(row_idx)) {
+                    let _ = write!(out, ",{time_s}");
                 }
                 for v in row {
                     let _ = write!(out, ",{v}");
@@ -296,6 +332,9 @@ pub fn read_trace(
         }
         if new_episode {
             trace.start_episode();
+            if time_col.is_some() {
+                trace.times_s.push(Vec::new());
+            }
             last_time = None;
             new_episode = false;
         }
@@ -309,9 +348,20 @@ pub fn read_trace(
                 ));
             }
             if let Some(previous) = last_time {
-                steps_s.push(now - previous);
+                let step_s = now - previous;
+                if !step_s.is_finite() {
+                    return Err(at(
+                        field_at(t),
+                        Some("time_s"),
+                        TraceErrorKind::StepTooLong { previous, now },
+                    ));
+                }
+                steps_s.push(step_s);
             }
             last_time = Some(now);
+            if let Some(times) = trace.times_s.last_mut() {
+                times.push(now);
+            }
         }
         let mut row = Vec::with_capacity(kinds.len());
         for &(idx, kind) in &kinds {
@@ -362,5 +412,96 @@ fn action(text: &str) -> Result<f64, TraceErrorKind> {
         _ => Err(TraceErrorKind::NotASign {
             text: text.to_owned(),
         }),
+    }
+}
+
+#[cfg(test)]
+#[allow(clippy::unwrap_used)]
+mod tests {
+    use super::*;
+
+    /// Reads `text` against a schema of an action `u` and a state `x`.
+    fn read(text: &str) -> Result<Trace, TraceError> {
+        let kind_of = |name: &str| match name {
+            "u" => Some(ColumnKind::Action),
+            "x" => Some(ColumnKind::Value),
+            _ => None,
+        };
+        read_trace(text, Path::new("t.csv"), kind_of, &["u", "x"])
+    }
+
+    /// A trace read, written and read again is the same trace, and is written as the same bytes.
+    fn check_round_trip(text: &str) -> Trace {
+        let trace = read(text).unwrap();
+        let written = trace.to_csv();
+        let again = read(&written).unwrap_or_else(|e| panic!("{e}\n{written}"));
+        assert_eq!(again, trace, "{written}");
+        assert_eq!(
+            again.step_s.map(f64::to_bits),
+            trace.step_s.map(f64::to_bits)
+        );
+        assert_eq!(again.to_csv(), written);
+        trace
+    }
+
+    /// A trace of finite times near 1e308 was written with the times `row_idx * step_s` from 0,
+    /// the last of them infinite, so the trace it wrote did not read (the fuzz target
+    /// `trace_reader` had to leave such traces out of its round trip). The times read are now
+    /// written back as they were.
+    #[test]
+    fn times_near_the_largest_number_are_written_as_read() {
+        let text = "episode,time_s,u,x\n\
+                    0,-1.7e308,1,0.1\n\
+                    0,-0.7e308,1,0.2\n\
+                    0,0.3e308,0,0.3\n\
+                    0,1.3e308,0,0.4\n";
+        let trace = check_round_trip(text);
+        assert_eq!(trace.step_s, Some(1e308));
+    }
+
+    #[test]
+    fn uneven_times_and_episodes_without_steps_are_written_as_read() {
+        check_round_trip("episode,time_s,u,x\n0,0.1,1,0\n0,0.2,1,0\n0,0.30000000000000004,1,0\n");
+        check_round_trip("time_s,u,x\n5,1,0\n\n-3,0,1\n-2.5,0,2\n\n7,1,1\n");
+        check_round_trip("episode,time_s,u,x\n0,1e-320,1,0\n0,2e-320,1,0\n");
+        check_round_trip("u,x\n1,0.5\n-1,0.25\n");
+    }
+
+    /// Two finite times whose step is not: the step the learner's rates are per would be
+    /// infinite, so the reader refuses it at the later time.
+    #[test]
+    fn a_step_longer_than_a_number_holds_is_refused() {
+        let error = read("time_s,u,x\n-1.7e308,1,0\n1.7e308,1,0\n").unwrap_err();
+        assert_eq!(
+            error.kind,
+            TraceErrorKind::StepTooLong {
+                previous: -1.7e308,
+                now: 1.7e308
+            }
+        );
+        assert_eq!(error.position.column.as_deref(), Some("time_s"));
+        assert_eq!((error.position.at.line, error.position.at.column), (3, 1));
+    }
+
+    /// A trace built in code has no times of its own: its rows are `row_idx * step_s` apart,
+    /// and without a step there is no time column.
+    #[test]
+    fn a_trace_built_in_code_is_timed_by_its_step() {
+        let mut trace = Trace::new(vec!["u".to_owned(), "x".to_owned()]);
+        trace.push(vec![1.0, 0.0]);
+        trace.push(vec![0.0, 0.5]);
+        assert_eq!(trace.to_csv(), "episode,u,x\n0,1,0\n0,0,0.5\n");
+        trace.step_s = Some(0.25);
+        assert_eq!(
+            trace.to_csv(),
+            "episode,time_s,u,x\n0,0,1,0\n0,0.25,0,0.5\n"
+        );
+        // Rows pushed onto a trace read with times: that episode is timed by the step.
+        let mut read_back = read(&trace.to_csv()).unwrap();
+        read_back.push(vec![-1.0, 1.0]);
+        assert_eq!(
+            read_back.to_csv(),
+            "episode,time_s,u,x\n0,0,1,0\n0,0.25,0,0.5\n0,0.5,-1,1\n"
+        );
     }
 }
