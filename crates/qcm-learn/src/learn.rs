@@ -155,6 +155,12 @@ pub fn learn(
         reports.push(report);
     }
     skeleton.relations = relations;
+    for (x, y) in crate::derivative::derivatives(&model, trace) {
+        let declared = skeleton.states.iter_mut().find(|s| s.name == model.name(x));
+        if let Some(state) = declared.filter(|s| s.derivative.is_none()) {
+            state.derivative = Some(model.name(y).to_owned());
+        }
+    }
     if skeleton.doc.is_empty() {
         skeleton.doc = format!(
             "learned from {} samples in {} episodes",

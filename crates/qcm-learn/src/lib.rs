@@ -18,6 +18,10 @@
 //! quantity's relation leaves out the steps where an event happened (a discrete variable
 //! changed): what the values do then is the event's doing, not the actions'.
 //!
+//! A state whose change per second is another state's value (a position and its velocity)
+//! declares it as its `derivative` ([`derivative`]), so that a planner can reason over the pair's
+//! momentum.
+//!
 //! The output is a [`qcm_model::spec::ModelSpec`] in the same format the planner reads. The
 //! learner is generic: it knows nothing of robots or of any simulator; what the variables are
 //! comes from the schema, a model file whose relations it replaces.
@@ -44,6 +48,7 @@
 //! assert!(qcm_model::Model::from_spec(&learned.spec).is_ok());
 //! ```
 
+pub mod derivative;
 mod learn;
 mod samples;
 mod trace;

@@ -55,8 +55,8 @@ pub(crate) struct Momentum {
 impl<'m> Planner<'m> {
     /// The momentum rule's decision for `var` (a value with a declared derivative) to reach
     /// `target` from the state; `None` when the rule does not apply: no derivative, no value for
-    /// it, the target already holds, or the model leaves an acceleration undetermined (a row of
-    /// more than one sign, or a sign without a rate) somewhere on the axis.
+    /// it, the target already holds, or the model determines no row where the value is (every
+    /// row of more than one sign, or a row that moves it without a rate).
     pub(crate) fn momentum_choice(
         &self,
         var: VarId,
@@ -169,7 +169,8 @@ impl<'m> Planner<'m> {
     /// Of the rows the actions can choose in the region of `relation` active with `var` at `at`
     /// (other values as they are; a parent that is a value keeps its sign), the one whose
     /// acceleration (sign times rate) is largest toward `toward`, with its region and
-    /// acceleration; `None` when a row's sign is not one sign, or a moving row has no rate.
+    /// acceleration. Rows of more than one sign (unknown, ambiguous) are passed over; `None`
+    /// when no row is left, or when one moves the derivative without a rate.
     /// `cautious` counts each row's spread against it: the acceleration toward `toward` is the
     /// typical one less the spread.
     fn best_row(
@@ -209,11 +210,14 @@ impl<'m> Planner<'m> {
         }
         let mut best: Option<(Vec<Sign>, f64)> = None;
         for row in rows {
-            let sign = table.eval(&row)?.single()?;
+            let Some(sign) = table.eval(&row).and_then(|o| o.single()) else {
+                continue;
+            };
             let rate = listed.and_then(|r| r.rate(&row));
             let (acc, spread) = match (sign, rate) {
                 (Sign::Zero, _) => (0.0, rate.map_or(0.0, |r| r.spread)),
                 (_, Some(rate)) => (f64::from(sign.value()) * rate.per_s, rate.spread),
+                // It moves the derivative, but how fast the model does not say.
                 (_, None) => return None,
             };
             let gain = acc * f64::from(toward.value()) - if cautious { spread } else { 0.0 };
@@ -232,8 +236,9 @@ struct Field {
     /// Borders of the stretches, ascending, from the domain's lower end (or `-inf`) to its upper
     /// end (or `+inf`).
     borders: Vec<f64>,
-    /// The acceleration on each stretch.
-    acc: Vec<f64>,
+    /// The acceleration on each stretch (`None` where the model determines no row: nothing
+    /// there can be counted on).
+    acc: Vec<Option<f64>>,
 }
 
 impl Field {
@@ -269,7 +274,7 @@ impl Field {
                     .best_row(relation, var, at, toward, cautious, state)
                     .map(|(_, _, acc)| acc)
             })
-            .collect::<Option<Vec<f64>>>()?;
+            .collect();
         Some(Field { borders, acc })
     }
 
@@ -281,7 +286,9 @@ impl Field {
 
     /// Whether the value, at `from` with velocity `vel` and pushed toward `toward` from now on,
     /// gets to `to`: the potential stays below the energy all the way (after the excursion away
-    /// from `to` while the velocity points away; an end of the domain stops the value there).
+    /// from `to` while the velocity points away; an end of the domain stops the value there, and
+    /// so does a stretch the model says nothing of). A stretch the model says nothing of on the
+    /// way to `to` is not passed.
     fn reaches(&self, from: f64, to: f64, vel: f64, toward: Sign) -> bool {
         let dir = f64::from(toward.value());
         let mut energy = vel * vel / 2.0;
@@ -292,8 +299,13 @@ impl Field {
             let mut at = from;
             let mut potential = 0.0;
             loop {
+                // A stretch the model says nothing of stops the excursion, as an end would.
+                let Some(acc) = self.acc[i] else {
+                    energy = energy.min(potential);
+                    break;
+                };
                 // Moving by -dir, the potential changes by acc * dir per unit.
-                let rise = self.acc[i] * dir;
+                let rise = acc * dir;
                 let end = if dir > 0.0 {
                     self.borders[i]
                 } else {
@@ -333,7 +345,10 @@ impl Field {
             } else {
                 self.borders[i].max(to)
             };
-            potential -= self.acc[i] * dir * (end - at).abs();
+            let Some(acc) = self.acc[i] else {
+                return false;
+            };
+            potential -= acc * dir * (end - at).abs();
             if potential >= energy {
                 return false;
             }

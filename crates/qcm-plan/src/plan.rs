@@ -310,12 +310,13 @@ pub struct PlanOptions {
     /// Second-order chains (the default): a value whose model declares a `derivative` (a
     /// position and its velocity) is moved through the energy of the pair, not region by region.
     /// The derivative's change relation, with its rates, is an acceleration along the value's
-    /// axis; the value is pushed toward its target when, pushing that way from now on, the
-    /// potential of that acceleration stays below the energy all the way there, and otherwise
-    /// the derivative is pushed the way it points (away from the target from rest), a swing
-    /// that builds up energy. `false`: the paper's traversal, which oscillates at the foot of a
-    /// slope the action cannot climb. Where the model leaves an acceleration undetermined (a
-    /// row with more than one sign, a moving row without a rate), the paper's traversal is used.
+    /// axis. The derivative is pushed toward the target, except while the value moves away from
+    /// it without the energy to come back over what lies ahead (pushing toward it from then on,
+    /// the potential of that acceleration, each rate less its spread, would not stay below
+    /// `v²/2` all the way): then it is pushed on the way it points, a swing that builds up
+    /// energy (see `momentum.rs`). `false`: the paper's traversal, which oscillates at the foot
+    /// of a slope the action cannot climb. Where the value is, the region must determine a row
+    /// with a rate for each way pushed, or the paper's traversal is used.
     pub momentum: bool,
 }
 

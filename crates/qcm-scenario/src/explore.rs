@@ -92,6 +92,10 @@ pub struct Exploration {
 /// The scenario's model without its relations: what a learner is told about the variables.
 pub fn schema_of(scenario: &Scenario) -> ModelSpec {
     let mut schema = scenario.spec.without_relations();
+    // Which state is another's derivative is structure too: the learner finds it in the trace.
+    for state in &mut schema.states {
+        state.derivative = None;
+    }
     schema.doc = format!(
         "variables of {} (relations removed, to be learned)",
         scenario.spec.name
@@ -115,6 +119,9 @@ pub fn explore(
 ) -> Result<Exploration, ScenarioError> {
     if let Some(tank) = scenario.file.spec.tank {
         return explore_tank(scenario, tank, options, progress);
+    }
+    if let Some(swing) = scenario.file.spec.swing {
+        return explore_swing(scenario, swing, options, progress);
     }
     if let Some(process) = &scenario.file.spec.process {
         return explore_process(scenario, process, options, progress);
@@ -178,6 +185,34 @@ pub(crate) fn random_tank_setup(
     qcm_tank::TankSetup {
         level_m: rng.random_range(0.0..=params.rim_m),
         temp_c: params.ambient_c + rng.random_range(0.0..60.0),
+    }
+}
+
+/// Explores the swing world with the generic agent explorer: every episode starts at a random
+/// place on the track with a random velocity ([`random_swing_setup`]).
+fn explore_swing(
+    scenario: &Scenario,
+    swing: crate::file::SwingSpec,
+    options: &ExploreOptions,
+    progress: &mut dyn FnMut(u64),
+) -> Result<Exploration, ScenarioError> {
+    let params = swing.params;
+    let first = crate::run::swing_world(scenario, &swing)?;
+    let fallback = first.clone();
+    explore_elsewhere(scenario, "swing", first, options, progress, |rng| {
+        let setup = random_swing_setup(&params, rng);
+        Ok(qcm_swing::Swing::new(params, setup).unwrap_or_else(|_| fallback.clone()))
+    })
+}
+
+/// A random start of the swing world: anywhere on the track, at up to 0.5 m/s either way.
+pub(crate) fn random_swing_setup(
+    params: &qcm_swing::SwingParams,
+    rng: &mut ChaCha8Rng,
+) -> qcm_swing::SwingSetup {
+    qcm_swing::SwingSetup {
+        pos_m: rng.random_range(params.min_m..=params.max_m),
+        vel_m_s: rng.random_range(-0.5..=0.5),
     }
 }
 

@@ -6,7 +6,7 @@
 use qcm_agent::{AgentOptions, Binding, Outcome};
 use qcm_algebra::Sign;
 use qcm_plan::{Goal, PlanOptions, Subgoal};
-use qcm_scenario::Scenario;
+use qcm_scenario::{ExploreOptions, Policy, Scenario, explore};
 use qcm_swing::{Swing, SwingParams, SwingSetup, pump};
 
 mod common;
@@ -62,14 +62,41 @@ fn median(mut xs: Vec<u64>) -> u64 {
     xs[xs.len() / 2]
 }
 
+/// The agent's steps from every start of [`starts`] (each must attain the goal), their median
+/// and largest, printed with `--nocapture` beside the pumping controller's (the README's table).
+fn steps_from_every_start(s: &Scenario, label: &str, pump: Option<&[u64]>) -> Vec<u64> {
+    let steps: Vec<u64> = starts()
+        .into_iter()
+        .map(|setup| {
+            let (outcome, n) = agent(s, &s.goal, setup, true);
+            assert_eq!(outcome, Outcome::Attained, "{label} from {setup:?}");
+            n
+        })
+        .collect();
+    let largest = steps.iter().max().copied().unwrap_or(0);
+    eprintln!(
+        "{label}: median {} steps, largest {largest}",
+        median(steps.clone())
+    );
+    if let Some(pump) = pump {
+        let largest = pump.iter().max().copied().unwrap_or(0);
+        eprintln!(
+            "  the pumping controller: median {} steps, largest {largest}",
+            median(pump.to_vec())
+        );
+    }
+    steps
+}
+
 #[test]
 fn the_cart_gets_over_the_hill_from_every_start_and_the_papers_traversal_never_does() {
     let s = scenario("over_the_hill.ron");
-    let mut steps = Vec::new();
+    let pump: Vec<u64> = starts()
+        .into_iter()
+        .map(|setup| pumped(setup, |x| x >= 0.5).expect("the pump gets there"))
+        .collect();
+    let steps = steps_from_every_start(&s, "over the hill, hand-written model", Some(&pump));
     for setup in starts() {
-        let (outcome, n) = agent(&s, &s.goal, setup, true);
-        assert_eq!(outcome, Outcome::Attained, "from {setup:?}");
-        steps.push(n);
         // Without the momentum rule it climbs, rolls back, and climbs again, for ever.
         let (outcome, _) = agent(&s, &s.goal, setup, false);
         assert_ne!(
@@ -78,10 +105,6 @@ fn the_cart_gets_over_the_hill_from_every_start_and_the_papers_traversal_never_d
             "the paper's traversal from {setup:?}"
         );
     }
-    let pump: Vec<u64> = starts()
-        .into_iter()
-        .map(|setup| pumped(setup, |x| x >= 0.5).expect("the pump gets there"))
-        .collect();
     // Of the order of the controller written for this world (measured: README).
     assert!(
         median(steps.clone()) <= median(pump.clone()) * 5 / 4,
@@ -89,13 +112,52 @@ fn the_cart_gets_over_the_hill_from_every_start_and_the_papers_traversal_never_d
     );
 }
 
+/// Up the left end, the pumping controller as written pushes right from rest; mirrored (left
+/// from rest) it gets there from every start.
 #[test]
 fn the_cart_gets_up_the_left_end_too() {
     let s = scenario("up_the_left.ron");
-    for setup in starts() {
-        let (outcome, _) = agent(&s, &s.goal, setup, true);
-        assert_eq!(outcome, Outcome::Attained, "from {setup:?}");
-    }
+    let mirrored: Vec<u64> = starts()
+        .into_iter()
+        .map(|setup| {
+            let mut world = Swing::new(SwingParams::default(), setup).expect("a start");
+            (1..=2000)
+                .find(|_| {
+                    world.advance(-pump(-world.vel_m_s()));
+                    world.pos_m() <= -1.1
+                })
+                .expect("the mirrored pump gets there")
+        })
+        .collect();
+    steps_from_every_start(&s, "up the left end, hand-written model", Some(&mirrored));
+}
+
+/// Then with a learned model: babbling in the swing world, the learner finds the slope's
+/// landmarks, the rates, and that the position's rate of change is the velocity (the schema
+/// does not say so), and the learned model swings over the hill and up the left end from every
+/// start.
+#[test]
+fn a_model_learned_from_babbling_swings_over_the_hill_and_up_the_left_end() {
+    let over = scenario("over_the_hill.ron");
+    let options = ExploreOptions::new(20_000, Policy::Babble);
+    let exploration = explore(&over, &options, &mut |_| {}).expect("explores");
+    assert!(
+        exploration
+            .schema
+            .states
+            .iter()
+            .all(|s| s.derivative.is_none())
+    );
+    let learned = common::with_learned(&over, &exploration);
+    let pos = learned.model.id("pos").expect("pos");
+    assert_eq!(learned.model.var(pos).derivative, learned.model.id("vel"));
+    let label = "over the hill, learned from 20,000 babbling steps";
+    steps_from_every_start(&learned, label, None);
+    let left = scenario("up_the_left.ron")
+        .with_model(learned.model.clone(), learned.spec.clone())
+        .expect("binds");
+    let label = "up the left end, learned from 20,000 babbling steps";
+    steps_from_every_start(&left, label, None);
 }
 
 /// The swing is in the chain: the velocity is pushed away from the target first, then toward it.
