@@ -48,12 +48,15 @@ pub enum Start {
     Layout(Layout),
     /// A level and a temperature of the tank.
     Tank(qcm_tank::TankSetup),
+    /// A position and a velocity of the swing world's cart.
+    Swing(qcm_swing::SwingSetup),
 }
 
 /// The starts a learned model is judged on: those of `n_drawn` seeded random starts of the
 /// scenario's world that the scenario, with its own (hand-written) model, completes. For the
 /// robot's world they are random layouts ([`random_layouts`]); for the tank, random levels and
-/// temperatures (as exploration draws them); a world in another process has none here, so there
+/// temperatures, and for the swing world random positions and velocities (as exploration draws
+/// them); a world in another process has none here, so there
 /// a working model is one that completes the scenario.
 ///
 /// Computing it runs the hand-written model once per drawn start, in parallel; it is computed
@@ -80,23 +83,30 @@ impl WorkingSet {
         progress: impl Fn() + Sync,
     ) -> Result<WorkingSet, WorkingSetError> {
         let spec = &scenario.file.spec;
-        if let Some(tank) = spec.tank {
-            let mut rng = ChaCha8Rng::seed_from_u64(seed);
-            let setups: Vec<qcm_tank::TankSetup> = (0..n_layouts)
-                .map(|_| crate::explore::random_tank_setup(&tank.params, &mut rng))
-                .collect();
-            let done: Vec<Result<bool, ScenarioError>> = setups
+        let mut rng = ChaCha8Rng::seed_from_u64(seed);
+        let others: Option<Vec<Start>> = if let Some(tank) = spec.tank {
+            let draw = |_| Start::Tank(crate::explore::random_tank_setup(&tank.params, &mut rng));
+            Some((0..n_layouts).map(draw).collect())
+        } else if let Some(swing) = spec.swing {
+            let draw =
+                |_| Start::Swing(crate::explore::random_swing_setup(&swing.params, &mut rng));
+            Some((0..n_layouts).map(draw).collect())
+        } else {
+            None
+        };
+        if let Some(starts) = others {
+            let done: Vec<Result<bool, ScenarioError>> = starts
                 .par_iter()
-                .map(|setup| {
-                    let completed = completes(scenario, Start::Tank(*setup));
+                .map(|start| {
+                    let completed = completes(scenario, *start);
                     progress();
                     completed
                 })
                 .collect();
             let mut eligible = Vec::new();
-            for (index, (setup, completed)) in setups.into_iter().zip(done).enumerate() {
+            for (index, (start, completed)) in starts.into_iter().zip(done).enumerate() {
                 if completed? {
-                    eligible.push((index, Start::Tank(setup)));
+                    eligible.push((index, start));
                 }
             }
             return Ok(WorkingSet {
@@ -151,7 +161,7 @@ impl WorkingSet {
             .iter()
             .filter_map(|&(_, start)| match start {
                 Start::Layout(layout) => Some(layout),
-                Start::Tank(_) => None,
+                Start::Tank(_) | Start::Swing(_) => None,
             })
             .collect()
     }
@@ -160,6 +170,7 @@ impl WorkingSet {
     pub fn kind(&self) -> &'static str {
         match self.eligible.first() {
             Some((_, Start::Tank(_))) => "random tank setups",
+            Some((_, Start::Swing(_))) => "random swing starts",
             _ => "random layouts",
         }
     }
@@ -173,6 +184,13 @@ fn completes(scenario: &Scenario, start: Start) -> Result<bool, ScenarioError> {
             let mut scenario = scenario.clone();
             if let Some(tank) = scenario.file.spec.tank.as_mut() {
                 tank.setup = setup;
+            }
+            Ok(run(&scenario)?.report.success)
+        }
+        Start::Swing(setup) => {
+            let mut scenario = scenario.clone();
+            if let Some(swing) = scenario.file.spec.swing.as_mut() {
+                swing.setup = setup;
             }
             Ok(run(&scenario)?.report.success)
         }
