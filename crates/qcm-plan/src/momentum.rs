@@ -55,7 +55,7 @@ pub(crate) struct Momentum {
 impl<'m> Planner<'m> {
     /// The momentum rule's decision for `var` (a value with a declared derivative) to reach
     /// `target` from the state; `None` when the rule does not apply: no derivative, no value for
-    /// it, the target already holds, or the model determines no row where the value is (every
+    /// it, no action among the parents of its change, the target already holds, or the model determines no row where the value is (every
     /// row of more than one sign, or a row that moves it without a rate).
     pub(crate) fn momentum_choice(
         &self,
@@ -74,6 +74,14 @@ impl<'m> Planner<'m> {
         let change = self.model.var(derivative).change?;
         let relation_id = self.model.relation_id_for(change)?;
         let relation = self.model.relation(relation_id);
+        // With no action among its parents, nothing can push the derivative.
+        if relation
+            .parents
+            .iter()
+            .all(|p| self.model.var(*p).is_observed())
+        {
+            return None;
+        }
         let toward = Sign::of(step);
         if toward == Sign::Zero {
             return None;
@@ -261,6 +269,10 @@ impl Field {
         borders.push(domain.max());
         borders.sort_by(f64::total_cmp);
         borders.dedup();
+        if borders.len() < 2 {
+            // A domain of one point: nowhere to move.
+            return None;
+        }
         let acc = borders
             .windows(2)
             .map(|w| {

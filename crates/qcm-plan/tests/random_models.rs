@@ -1,14 +1,16 @@
-//! The planner on random models: random graphs of actions, states and contexts, random tables
-//! and regions. Planning always returns, never panics, is never silent, and its work is bounded:
+//! The planner on random models: random graphs of actions, states and contexts, random tables,
+//! regions and rates, and states that declare another as their derivative (the momentum rule's
+//! second-order chains). Planning always returns, never panics, is never silent, and its work is bounded:
 //! no chain holds the same subgoal twice (every loop is cut and reported) and none is longer than
 //! the traversal's depth limit.
 #![allow(clippy::unwrap_used)]
 
 use proptest::prelude::*;
+use proptest::strategy::ValueTree;
 use qcm_algebra::{Sign, SignTuples};
 use qcm_model::spec::{
-    ActionSpec, ConditionSpec, DiscreteSpec, ModelSpec, RegionSpec, RelationSpec, StateSpec,
-    TableSpec,
+    ActionSpec, ConditionSpec, DiscreteSpec, ModelSpec, RateSpec, RegionSpec, RelationSpec,
+    StateSpec, TableSpec,
 };
 use qcm_plan::{Goal, PlanOptions, Planner, State, Subgoal, Target};
 
@@ -23,6 +25,23 @@ fn rows(n: usize, outputs: &[u8]) -> TableSpec {
         rows.push((key, out.to_owned()));
     }
     TableSpec(rows)
+}
+
+/// A rate for every row of a table over `n` parents (some of them 0), drawn from `outputs`, so
+/// that the momentum rule has accelerations to read.
+fn rates(n: usize, outputs: &[u8]) -> std::collections::BTreeMap<String, RateSpec> {
+    SignTuples::new(n)
+        .iter()
+        .enumerate()
+        .map(|(idx, row)| {
+            let byte = outputs[(idx + 1) % outputs.len()];
+            let rate = RateSpec {
+                per_s: f64::from(byte % 5) * 0.1,
+                spread: f64::from(byte % 3) * 0.02,
+            };
+            (Sign::format_row(&row), rate)
+        })
+        .collect()
 }
 
 #[derive(Debug, Clone)]
@@ -70,6 +89,7 @@ fn model_of(r: &Recipe) -> ModelSpec {
             vec![RegionSpec {
                 when: vec![],
                 table: rows(n, outputs),
+                rates: rates(n, outputs),
                 ..Default::default()
             }]
         } else if ctx.starts_with('k') {
@@ -77,11 +97,13 @@ fn model_of(r: &Recipe) -> ModelSpec {
                 RegionSpec {
                     when: vec![(ctx.clone(), ConditionSpec::Is("0".to_owned()))],
                     table: rows(n, outputs),
+                    rates: rates(n, outputs),
                     ..Default::default()
                 },
                 RegionSpec {
                     when: vec![(ctx.clone(), ConditionSpec::Is("+".to_owned()))],
                     table: rows(n, &outputs[3..]),
+                    rates: rates(n, &outputs[3..]),
                     ..Default::default()
                 },
             ]
@@ -90,11 +112,13 @@ fn model_of(r: &Recipe) -> ModelSpec {
                 RegionSpec {
                     when: vec![(ctx.clone(), ConditionSpec::In(f64::NEG_INFINITY, *landmark))],
                     table: rows(n, outputs),
+                    rates: rates(n, outputs),
                     ..Default::default()
                 },
                 RegionSpec {
                     when: vec![(ctx.clone(), ConditionSpec::In(*landmark, f64::INFINITY))],
                     table: rows(n, &outputs[4..]),
+                    rates: rates(n, &outputs[4..]),
                     ..Default::default()
                 },
             ]
@@ -118,14 +142,17 @@ fn model_of(r: &Recipe) -> ModelSpec {
             .collect(),
         states: states
             .iter()
-            .map(|name| StateSpec {
+            .enumerate()
+            .map(|(i, name)| StateSpec {
                 name: name.clone(),
                 min: f64::NEG_INFINITY,
                 max: f64::INFINITY,
                 angle: false,
                 unit: String::new(),
                 bearing: None,
-                derivative: None,
+                // Some states declare the next one as their derivative (a second-order chain).
+                derivative: (states.len() > 1 && r.relations[i].0 & 0x80 != 0)
+                    .then(|| states[(i + 1) % states.len()].clone()),
                 says: None,
                 doc: String::new(),
             })
@@ -189,6 +216,43 @@ proptest! {
             }
         }
     }
+}
+
+/// The generator makes models whose plans go through the momentum rule (so the property above
+/// judges it too).
+#[test]
+fn the_generator_makes_second_order_chains_that_the_momentum_rule_plans() {
+    let mut runner = proptest::test_runner::TestRunner::deterministic();
+    let mut with_momentum = 0;
+    for _ in 0..400 {
+        let recipe = recipe().new_tree(&mut runner).unwrap().current();
+        let Ok(model) = qcm_model::Model::from_spec(&model_of(&recipe)) else {
+            continue;
+        };
+        let Some(x) = model
+            .observed()
+            .find(|id| model.var(*id).derivative.is_some())
+        else {
+            continue;
+        };
+        let state = State::from_fn(&model, |_| Some(0.5));
+        let target = Target::Approx {
+            value: 3.0,
+            tolerance: 0.1,
+        };
+        let goal = Goal(vec![Subgoal::new(&model, model.name(x), target).unwrap()]);
+        let plan = Planner::new(&model).plan(&goal, &state);
+        let momentum = plan
+            .proposals
+            .iter()
+            .flat_map(|p| &p.chain)
+            .any(|l| matches!(l.via, qcm_plan::Via::Momentum { .. }));
+        with_momentum += usize::from(momentum);
+    }
+    assert!(
+        with_momentum >= 20,
+        "only {with_momentum} plans went through the momentum rule"
+    );
 }
 
 /// The generator makes valid models (so the property above is not vacuous).
