@@ -101,8 +101,8 @@ impl WorldParams {
 /// step) and/or a probability per step (`*_probability`: each step, independently); both may be
 /// set. Perturbations act at the end of the step, after the motion, the carry, the button and the
 /// grip reflex, so the state after that step shows them. An event that does not apply when it
-/// comes (nothing held to knock, no room to push, the robot inside the wall ring) is skipped, not
-/// postponed.
+/// comes (nothing held to knock or no place for it to land, no room to push, the robot inside the
+/// wall ring) is skipped, not postponed.
 ///
 /// The randomness of a step is a function of the seed, the step count and the kind of fault, so
 /// enabling one fault does not change the draws of another, and sensing does not change the
