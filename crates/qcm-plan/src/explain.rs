@@ -3,7 +3,7 @@
 use qcm_model::{Model, RegionIdx};
 
 use crate::goal::{Subgoal, Target};
-use crate::plan::{Blocked, Link, Proposal, Reason, Via};
+use crate::plan::{Blocked, Energy, Link, Proposal, Reason, Via};
 
 /// The phrase for reaching one subgoal: the model's `says` for the variable, or the subgoal itself.
 pub fn phrase(model: &Model, subgoal: &Subgoal) -> String {
@@ -142,13 +142,13 @@ pub fn render_via(model: &Model, link: &Link) -> String {
             relation_name(relation),
             region_name(region)
         ),
-        Via::Momentum { relation, enough } => format!(
+        Via::Momentum { relation, energy } => format!(
             "momentum of {}: {}",
             relation_name(relation),
-            if enough {
-                "enough energy to get there"
-            } else {
-                "not enough energy yet, swing"
+            match energy {
+                Energy::Short => "not enough energy yet, swing",
+                Energy::Enough => "enough energy to get there",
+                Energy::TooMuch => "too much energy, brake",
             }
         ),
     }

@@ -34,7 +34,7 @@ mod replan;
 
 pub use explain::{explain, phrase, render_chain, render_via, why_not};
 pub use goal::{Goal, GoalError, Subgoal, Target};
-pub use plan::{Blocked, Link, Plan, PlanOptions, Proposal, Reason, State, Via};
+pub use plan::{Blocked, Energy, Link, Plan, PlanOptions, Proposal, Reason, State, Via};
 pub use planner::Planner;
 pub use qcm_model::wrap_deg;
 pub use replan::Replanner;

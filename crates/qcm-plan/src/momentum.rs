@@ -24,6 +24,11 @@
 //! proposed, pumping first: a controller that keeps its choice then turns back only once the
 //! cautious estimate agrees, and does not flicker back when the estimate drifts near the turn.
 //!
+//! The same energy says when to brake: moving toward a target whose far side lies inside the
+//! domain, the value brakes (the rows that push back) where braking from then on would stop it
+//! only beyond that side, so that it does not run past a target it has to stay in (a goal on the
+//! derivative too: come to rest there).
+//!
 //! Nothing here names a world: the pair comes from `derivative`, the force field from the
 //! relation's regions, tables and rates.
 
@@ -32,7 +37,7 @@ use qcm_model::{RegionIdx, RelId, Relation, VarId};
 
 use crate::ahead::landmarks_on;
 use crate::goal::{Subgoal, Target, remaining};
-use crate::plan::{Link, Plan, Via, Walk};
+use crate::plan::{Energy, Link, Plan, Via, Walk};
 use crate::planner::Planner;
 
 /// What the momentum rule decides for a value with a declared derivative.
@@ -42,14 +47,14 @@ pub(crate) struct Momentum {
     pub(crate) derivative: VarId,
     /// Its change relation (the acceleration).
     pub(crate) relation: RelId,
-    /// The sign the derivative is pushed toward now, and whether pushing toward the target
-    /// from now on gets the value there.
-    pub(crate) first: (Sign, bool),
+    /// The sign the derivative is pushed toward now, and what the energy is for the target.
+    pub(crate) first: (Sign, Energy),
     /// Where the cautious and the typical estimate disagree, the other way too, proposed
     /// second: a controller that keeps its last choice keeps pumping until the cautious
     /// estimate says the energy is enough, and keeps going for the target until even the typical
-    /// one says it is not (the hysteresis that keeps the swing from flickering at its turn).
-    pub(crate) second: Option<(Sign, bool)>,
+    /// one says it is not (the hysteresis that keeps the swing from flickering at its turn); and
+    /// likewise for braking.
+    pub(crate) second: Option<(Sign, Energy)>,
 }
 
 impl<'m> Planner<'m> {
@@ -91,14 +96,56 @@ impl<'m> Planner<'m> {
                 .map(|f| f.reaches(from, from + step, vel, toward))
         };
         let (cautious, typical) = (reaches(true)?, reaches(false)?);
+        let dir = f64::from(toward.value());
+        // Moving toward the target: would braking from now on (the rows that push back) stop
+        // the value before it runs past the target's far side? Where the typical estimate says
+        // it would only just, the cautious one (braking less each spread) says it would not.
+        let overshoots = |cautious| {
+            let far = far_side(target, toward)?;
+            let inside = |x: f64| (x - far) * dir < 0.0;
+            // At an end of the domain the end stops the value; past the far side already, the
+            // value is out of the target the other way.
+            let within = match self.model.var(var).domain {
+                qcm_algebra::Domain::Continuous(d) => d.min() < far && far < d.max(),
+                qcm_algebra::Domain::Signs(_) => false,
+            };
+            if !within || !inside(from) {
+                return Some(false);
+            }
+            let field = Field::new(self, relation, var, -toward, cautious, state)?;
+            Some(
+                field
+                    .stop(from, vel * vel / 2.0, dir)
+                    .is_none_or(|s| !inside(s.at)),
+            )
+        };
         // Moving away without the energy to come back over what lies ahead: on, away (the
         // swing). Otherwise toward the target: from rest too, so that if a slope stops the value
-        // the swing back starts from higher up.
-        let away = vel * f64::from(toward.value()) < 0.0;
-        let (first, second) = match (away, cautious, typical) {
-            (false, ..) | (true, true, _) => ((toward, cautious), None),
-            (true, false, false) => ((-toward, false), None),
-            (true, false, true) => ((-toward, false), Some((toward, true))),
+        // the swing back starts from higher up; but not so fast that it runs past the target.
+        let away = vel * dir < 0.0;
+        let toward_now = (
+            toward,
+            if cautious {
+                Energy::Enough
+            } else {
+                Energy::Short
+            },
+        );
+        let (first, second) = if away {
+            match (cautious, typical) {
+                (true, _) => (toward_now, None),
+                (false, false) => ((-toward, Energy::Short), None),
+                (false, true) => ((-toward, Energy::Short), Some((toward, Energy::Enough))),
+            }
+        } else if vel * dir > 0.0 {
+            let brake = (-toward, Energy::TooMuch);
+            match (overshoots(true)?, overshoots(false)?) {
+                (_, true) => (brake, None),
+                (true, false) => (brake, Some(toward_now)),
+                (false, false) => (toward_now, None),
+            }
+        } else {
+            (toward_now, None)
         };
         // The active region must say how to push each way.
         for (way, _) in std::iter::once(first).chain(second) {
@@ -135,7 +182,7 @@ impl<'m> Planner<'m> {
         chain: &mut Vec<Link>,
         var: VarId,
         momentum: &Momentum,
-        (toward, enough): (Sign, bool),
+        (toward, energy): (Sign, Energy),
         state: &Walk<'_>,
         plan: &mut Plan,
     ) {
@@ -154,7 +201,7 @@ impl<'m> Planner<'m> {
             },
             via: Via::Momentum {
                 relation: momentum.relation,
-                enough,
+                energy,
             },
         });
         for (parent, sign) in relation.parents.iter().zip(&row) {
@@ -249,7 +296,66 @@ struct Field {
     acc: Vec<Option<f64>>,
 }
 
+/// Where a value moving through a [`Field`] stops.
+struct Stop {
+    /// Where.
+    at: f64,
+    /// The energy it keeps, counted from the potential where it started: what it started with
+    /// when it turned freely, less when an end or a stretch the model says nothing of stopped
+    /// it first.
+    energy: f64,
+}
+
 impl Field {
+    /// Where the value, at `from` with kinetic energy `energy` and moving the way `motion` (1 or
+    /// -1) says, turns: where the potential (0 at `from`) rises to the energy. An end of the
+    /// domain stops it there, and so does a stretch the model says nothing of, with the
+    /// potential it has there; `None` when it never turns (an open end).
+    fn stop(&self, from: f64, energy: f64, motion: f64) -> Option<Stop> {
+        let mut i = self.stretch(from);
+        let mut at = from;
+        let mut potential = 0.0;
+        loop {
+            let Some(acc) = self.acc[i] else {
+                return Some(Stop {
+                    at,
+                    energy: energy.min(potential),
+                });
+            };
+            // Moving by `motion`, the potential changes by -acc * motion per unit.
+            let rise = -acc * motion;
+            let end = if motion < 0.0 {
+                self.borders[i]
+            } else {
+                self.borders[i + 1]
+            };
+            let length = (at - end).abs();
+            if rise > 0.0 && potential + rise * length >= energy {
+                let at = at + motion * (energy - potential) / rise;
+                return Some(Stop { at, energy });
+            }
+            if end.is_infinite() {
+                return None;
+            }
+            potential += rise * length;
+            at = end;
+            let next = if motion < 0.0 {
+                i.checked_sub(1)
+            } else {
+                Some(i + 1)
+            };
+            match next.filter(|n| *n < self.acc.len()) {
+                Some(n) => i = n,
+                None => {
+                    return Some(Stop {
+                        at,
+                        energy: potential,
+                    });
+                }
+            }
+        }
+    }
+
     fn new(
         planner: &Planner<'_>,
         relation: &Relation,
@@ -305,45 +411,10 @@ impl Field {
         let dir = f64::from(toward.value());
         let mut energy = vel * vel / 2.0;
         if vel * dir < 0.0 {
-            // Away first: the potential (from 0 at `from`) rises to the energy where the value
-            // turns; an end of the domain stops it with the potential it has there.
-            let mut i = self.stretch(from);
-            let mut at = from;
-            let mut potential = 0.0;
-            loop {
-                // A stretch the model says nothing of stops the excursion, as an end would.
-                let Some(acc) = self.acc[i] else {
-                    energy = energy.min(potential);
-                    break;
-                };
-                // Moving by -dir, the potential changes by acc * dir per unit.
-                let rise = acc * dir;
-                let end = if dir > 0.0 {
-                    self.borders[i]
-                } else {
-                    self.borders[i + 1]
-                };
-                let length = (at - end).abs();
-                if rise > 0.0 && potential + rise * length >= energy {
-                    break;
-                }
-                if end.is_infinite() {
-                    return false;
-                }
-                potential += rise * length;
-                at = end;
-                let next = if dir > 0.0 {
-                    i.checked_sub(1)
-                } else {
-                    Some(i + 1)
-                };
-                match next.filter(|n| *n < self.acc.len()) {
-                    Some(n) => i = n,
-                    None => {
-                        energy = potential;
-                        break;
-                    }
-                }
+            // Away first, to where the value turns (or is stopped).
+            match self.stop(from, energy, -dir) {
+                Some(stop) => energy = stop.energy,
+                None => return false,
             }
         }
         // Toward the target: the potential must stay below the energy at every border passed
@@ -378,5 +449,17 @@ impl Field {
                 None => return false,
             }
         }
+    }
+}
+
+/// The side of `target` a value moving toward it by `toward` would run out of: `None` for a
+/// sign target.
+fn far_side(target: Target, toward: Sign) -> Option<f64> {
+    let dir = f64::from(toward.value());
+    match target {
+        Target::Approx { value, tolerance } => Some(value + dir * tolerance),
+        Target::Range(range) if dir > 0.0 => Some(range.max()),
+        Target::Range(range) => Some(range.min()),
+        Target::Sign(_) => None,
     }
 }

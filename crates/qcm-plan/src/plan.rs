@@ -146,14 +146,25 @@ pub enum Via {
     },
     /// The value before this link has a declared derivative (this link's variable), and the
     /// derivative is pushed this way because of the energy the second-order chain has (see
-    /// [`PlanOptions::momentum`]): `enough` to reach the target pushing toward it from now on,
-    /// or not, and then the way the derivative points (a swing that builds up energy).
+    /// [`PlanOptions::momentum`]): short of reaching the target (a swing that builds it up),
+    /// enough, or too much (braking, not to run past it).
     Momentum {
         /// The derivative's change relation, whose rates give the acceleration.
         relation: RelId,
-        /// Whether pushing toward the target from now on gets the value there.
-        enough: bool,
+        /// What the pair's energy is for the target.
+        energy: Energy,
     },
+}
+
+/// What a second-order chain's energy is for its target ([`Via::Momentum`]).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Energy {
+    /// Pushing toward the target from now on would not get the value there: it swings.
+    Short,
+    /// Pushing toward the target from now on gets the value there.
+    Enough,
+    /// Moving toward the target, the value would run past its far side unless it brakes now.
+    TooMuch,
 }
 
 /// One link of a subgoal chain.
@@ -314,7 +325,9 @@ pub struct PlanOptions {
     /// it without the energy to come back over what lies ahead (pushing toward it from then on,
     /// the potential of that acceleration, each rate less its spread, would not stay below
     /// `v²/2` all the way): then it is pushed on the way it points, a swing that builds up
-    /// energy (see `momentum.rs`). `false`: the paper's traversal, which oscillates at the foot
+    /// energy (see `momentum.rs`); and moving toward a target whose far side lies inside the
+    /// domain, it brakes where braking from then on would stop it only beyond that side.
+    /// `false`: the paper's traversal, which oscillates at the foot
     /// of a slope the action cannot climb. Where the value is, the region must determine a row
     /// with a rate for each way pushed, or the paper's traversal is used.
     pub momentum: bool,

@@ -6,7 +6,7 @@
 
 use qcm_algebra::Sign;
 use qcm_model::Model;
-use qcm_plan::{Goal, PlanOptions, Planner, Replanner, State, Subgoal, Via};
+use qcm_plan::{Energy, Goal, PlanOptions, Planner, Replanner, State, Subgoal, Via};
 
 /// A track from -1 to 1: on the left slope everything accelerates rightwards, in the valley the
 /// push decides (0.1 m/s²), on the right slope everything decelerates (by 0.2 m/s² at best,
@@ -54,14 +54,14 @@ fn state(model: &Model, x: f64, v: f64) -> State {
 }
 
 /// The first proposal's sign and what its momentum link says (`None`: no momentum link).
-fn decision(planner: &Planner<'_>, model: &Model, x: f64, v: f64) -> (Sign, Option<bool>) {
+fn decision(planner: &Planner<'_>, model: &Model, x: f64, v: f64) -> (Sign, Option<Energy>) {
     let plan = planner.plan(&goal(model), &state(model, x, v));
     let first = &plan.proposals[0];
-    let enough = first.chain.iter().find_map(|l| match l.via {
-        Via::Momentum { enough, .. } => Some(enough),
+    let energy = first.chain.iter().find_map(|l| match l.via {
+        Via::Momentum { energy, .. } => Some(energy),
         _ => None,
     });
-    (first.sign, enough)
+    (first.sign, energy)
 }
 
 /// The model's own acceleration at `x` under `push`.
@@ -111,12 +111,12 @@ fn from_rest_the_first_push_is_toward_the_target_and_says_the_energy_is_short() 
     let planner = Planner::new(&model);
     assert_eq!(
         decision(&planner, &model, 0.2, 0.0),
-        (Sign::Plus, Some(false))
+        (Sign::Plus, Some(Energy::Short))
     );
     // From -0.4 pushing right is enough.
     assert_eq!(
         decision(&planner, &model, -0.4, 0.0),
-        (Sign::Plus, Some(true))
+        (Sign::Plus, Some(Energy::Enough))
     );
 }
 
@@ -128,22 +128,44 @@ fn moving_away_without_the_energy_it_pushes_on_away_and_with_it_it_turns() {
     // needs v²/2 > 0.03. Moving left at 0.1 m/s (0.005): on, away.
     assert_eq!(
         decision(&planner, &model, 0.0, -0.1),
-        (Sign::Minus, Some(false))
+        (Sign::Minus, Some(Energy::Short))
     );
     // Moving left at 0.6 m/s (0.18): enough to turn and come back over the slope.
     assert_eq!(
         decision(&planner, &model, 0.0, -0.6),
-        (Sign::Plus, Some(true))
+        (Sign::Plus, Some(Energy::Enough))
     );
     // Moving toward the target, short of energy or not, it pushes toward it.
     assert_eq!(
         decision(&planner, &model, 0.0, 0.1),
-        (Sign::Plus, Some(false))
+        (Sign::Plus, Some(Energy::Short))
     );
     assert_eq!(
         decision(&planner, &model, 0.0, 0.6),
-        (Sign::Plus, Some(true))
+        (Sign::Plus, Some(Energy::Enough))
     );
+}
+
+/// Toward a target with a far side inside the track, the value brakes where braking from then
+/// on would stop it only beyond that side.
+#[test]
+fn moving_toward_a_target_too_fast_it_brakes() {
+    let model = model();
+    let planner = Planner::new(&model);
+    let goal = Goal(vec![Subgoal::approx(&model, "x", 0.0, 0.05).unwrap()]);
+    let first = |x, v| {
+        let plan = planner.plan(&goal, &state(&model, x, v));
+        let p = &plan.proposals[0];
+        let energy = p.chain.iter().find_map(|l| match l.via {
+            Via::Momentum { energy, .. } => Some(energy),
+            _ => None,
+        });
+        (p.sign, energy)
+    };
+    // At 0.4 m/s braking at 0.1 m/s² takes 0.8 m: from -0.4 it would stop at 0.4, past 0.05.
+    assert_eq!(first(-0.4, 0.4), (Sign::Minus, Some(Energy::TooMuch)));
+    // At 0.1 m/s it takes 0.05 m: on toward the target.
+    assert_eq!(first(-0.4, 0.1), (Sign::Plus, Some(Energy::Enough)));
 }
 
 #[test]

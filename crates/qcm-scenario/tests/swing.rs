@@ -177,14 +177,18 @@ fn the_chain_shows_the_swing() {
     assert_eq!(signs.last().map(String::as_str), Some("vel +"), "{signs:?}");
 }
 
-/// Where no swing is needed, none is made: into the valley the cart is pushed straight there.
+/// Where no swing is needed, none is made: into the valley the cart is pushed straight there,
+/// and brakes so as not to run past the target's far side.
 #[test]
 fn no_swing_where_pushing_toward_the_target_gets_there() {
     let s = scenario("into_the_valley.ron");
     let report = qcm_scenario::run(&s).expect("runs").report;
     assert!(report.success);
-    assert_eq!(report.chain.len(), 1);
-    assert_eq!(report.chain[0].actions[0].sign, Sign::Minus);
+    let signs: Vec<Sign> = report.chain.iter().map(|e| e.actions[0].sign).collect();
+    assert!(
+        matches!(signs[..], [Sign::Minus] | [Sign::Minus, Sign::Plus]),
+        "{signs:?}"
+    );
     let goal = Goal(vec![
         Subgoal::ranged(&s.model, "pos", -0.7, -0.6).expect("a goal on pos"),
     ]);
@@ -198,4 +202,31 @@ fn no_swing_where_pushing_toward_the_target_gets_there() {
         true,
     );
     assert_eq!(outcome, Outcome::Attained);
+}
+
+/// A goal on the position and on its derivative: come to rest at the bottom (-0.52 m, within
+/// 0.03 m, at under 0.02 m/s). Braking gets the cart there from every start across the track at
+/// rest.
+#[test]
+fn the_cart_parks_at_the_bottom_from_everywhere() {
+    let s = scenario("park_at_the_bottom.ron");
+    let mut steps = Vec::new();
+    for i in 0..=16 {
+        let pos_m = -1.1 + 0.1 * f64::from(i);
+        if (pos_m + 0.52).abs() <= 0.03 {
+            continue;
+        }
+        let setup = SwingSetup {
+            pos_m,
+            vel_m_s: 0.0,
+        };
+        let (outcome, n) = agent(&s, &s.goal, setup, true);
+        assert_eq!(outcome, Outcome::Attained, "from {setup:?}");
+        steps.push(n);
+    }
+    let largest = steps.iter().max().copied().unwrap_or(0);
+    eprintln!(
+        "park at the bottom: median {} steps, largest {largest}",
+        median(steps)
+    );
 }
