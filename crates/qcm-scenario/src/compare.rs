@@ -728,6 +728,7 @@ pub fn compare(
             .filter(|r| r.success)
             .map(|r| (r.index, crate::working::Start::Layout(r.layout)))
             .collect(),
+        kind: crate::working::StartKind::Layouts,
     };
     let task = Task {
         scenario,
@@ -1162,6 +1163,7 @@ pub fn grid_search(
             seed: WORKING_SEED,
             n_drawn: 0,
             eligible: Vec::new(),
+            kind: crate::working::StartKind::Layouts,
         },
     };
     let jobs: Vec<(usize, u64)> = (0..cases.len())

@@ -56,6 +56,6 @@ pub use sweep::{
     sweep_ron, sweep_table, with_layout,
 };
 pub use working::{
-    Judging, Start, WORKING_LAYOUTS, WORKING_SEED, WORKING_SHARE, WorkingSet, WorkingSetError,
-    WorkingVerdict, is_working, judge,
+    Judging, Start, StartKind, WORKING_LAYOUTS, WORKING_SEED, WORKING_SHARE, WorkingSet,
+    WorkingSetError, WorkingVerdict, is_working, judge,
 };

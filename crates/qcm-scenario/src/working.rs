@@ -52,6 +52,31 @@ pub enum Start {
     Swing(qcm_swing::SwingSetup),
 }
 
+/// What kind of starts a [`WorkingSet`] draws, whichever of them the hand-written model
+/// completes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+#[non_exhaustive]
+pub enum StartKind {
+    /// Random layouts of the robot's world.
+    #[default]
+    Layouts,
+    /// Random levels and temperatures of the tank.
+    TankSetups,
+    /// Random positions and velocities of the swing world's cart.
+    SwingStarts,
+}
+
+impl StartKind {
+    /// The starts in words: `random layouts`, `random tank setups`.
+    pub fn text(self) -> &'static str {
+        match self {
+            StartKind::Layouts => "random layouts",
+            StartKind::TankSetups => "random tank setups",
+            StartKind::SwingStarts => "random swing starts",
+        }
+    }
+}
+
 /// The starts a learned model is judged on: those of `n_drawn` seeded random starts of the
 /// scenario's world that the scenario, with its own (hand-written) model, completes. For the
 /// robot's world they are random layouts ([`random_layouts`]); for the tank, random levels and
@@ -70,6 +95,8 @@ pub struct WorkingSet {
     /// The starts the hand-written model completes, with their index among the drawn ones, in
     /// index order.
     pub eligible: Vec<(usize, Start)>,
+    /// What kind of starts were drawn (known even when none is eligible).
+    pub kind: StartKind,
 }
 
 impl WorkingSet {
@@ -84,17 +111,17 @@ impl WorkingSet {
     ) -> Result<WorkingSet, WorkingSetError> {
         let spec = &scenario.file.spec;
         let mut rng = ChaCha8Rng::seed_from_u64(seed);
-        let others: Option<Vec<Start>> = if let Some(tank) = spec.tank {
+        let others: Option<(StartKind, Vec<Start>)> = if let Some(tank) = spec.tank {
             let draw = |_| Start::Tank(crate::explore::random_tank_setup(&tank.params, &mut rng));
-            Some((0..n_layouts).map(draw).collect())
+            Some((StartKind::TankSetups, (0..n_layouts).map(draw).collect()))
         } else if let Some(swing) = spec.swing {
             let draw =
                 |_| Start::Swing(crate::explore::random_swing_setup(&swing.params, &mut rng));
-            Some((0..n_layouts).map(draw).collect())
+            Some((StartKind::SwingStarts, (0..n_layouts).map(draw).collect()))
         } else {
             None
         };
-        if let Some(starts) = others {
+        if let Some((kind, starts)) = others {
             let done: Vec<Result<bool, ScenarioError>> = starts
                 .par_iter()
                 .map(|start| {
@@ -113,6 +140,7 @@ impl WorkingSet {
                 seed,
                 n_drawn: n_layouts,
                 eligible,
+                kind,
             });
         }
         if spec.process.is_some() {
@@ -120,6 +148,7 @@ impl WorkingSet {
                 seed,
                 n_drawn: 0,
                 eligible: Vec::new(),
+                kind: StartKind::default(),
             });
         }
         let layouts = random_layouts(&spec.world, seed, n_layouts)?;
@@ -132,6 +161,7 @@ impl WorkingSet {
                 .filter(|r| r.success)
                 .map(|r| (r.index, Start::Layout(r.layout)))
                 .collect(),
+            kind: StartKind::Layouts,
         })
     }
 
@@ -166,13 +196,10 @@ impl WorkingSet {
             .collect()
     }
 
-    /// What the starts are, in words: `random layouts`, `random tank setups`.
+    /// What the starts are, in words: `random layouts`, `random tank setups`; the kind drawn,
+    /// also when the hand-written model completes none of them.
     pub fn kind(&self) -> &'static str {
-        match self.eligible.first() {
-            Some((_, Start::Tank(_))) => "random tank setups",
-            Some((_, Start::Swing(_))) => "random swing starts",
-            _ => "random layouts",
-        }
+        self.kind.text()
     }
 }
 

@@ -269,6 +269,7 @@ fn the_summary_counts_seeds_and_takes_medians_by_nearest_rank() {
                 )
             })
             .collect(),
+        kind: qcm_scenario::StartKind::Layouts,
     };
     insta::with_settings!({ omit_expression => true }, {
         insta::assert_snapshot!(curve_table(&points, &set));
@@ -280,4 +281,19 @@ fn the_summary_counts_seeds_and_takes_medians_by_nearest_rank() {
     assert!(svg.contains("guided (3 seeds)") && svg.contains("babble (1 seed)"));
     assert!(svg.contains("log scale") && svg.contains("seeds with a working model"));
     assert!(svg.contains("guided at 6000 steps: 1/3 seeds working"));
+}
+
+/// A working set names the kind of starts it drew, not that of its first eligible one: a tank
+/// set with none eligible was called "random layouts".
+#[test]
+fn a_tank_set_with_no_start_eligible_still_says_tank_setups() {
+    let tank = Scenario::load(common::repo("scenarios/tank/heat_from_low.ron")).expect("loads");
+    for (scenario, kind) in [
+        (&tank, "random tank setups"),
+        (scenario(), "random layouts"),
+    ] {
+        let set = WorkingSet::new(scenario, WORKING_SEED, 0, || {}).expect("computes");
+        assert!(set.eligible.is_empty());
+        assert_eq!(set.kind(), kind);
+    }
 }
