@@ -25,9 +25,10 @@
 //! cautious estimate agrees, and does not flicker back when the estimate drifts near the turn.
 //!
 //! The same energy says when to brake: moving toward a target whose far side lies inside the
-//! domain, the value brakes (the rows that push back) where braking from then on would stop it
-//! only beyond that side, so that it does not run past a target it has to stay in (a goal on the
-//! derivative too: come to rest there).
+//! domain, the value brakes (the rows that push back) where braking from then on (cautiously)
+//! would stop it only beyond that side, and goes on braking until it would stop before the
+//! target's middle, so that it comes to rest in the target rather than run past it (a goal on
+//! the derivative too: come to rest there).
 //!
 //! Nothing here names a world: the pair comes from `derivative`, the force field from the
 //! relation's regions, tables and rates.
@@ -97,27 +98,24 @@ impl<'m> Planner<'m> {
         };
         let (cautious, typical) = (reaches(true)?, reaches(false)?);
         let dir = f64::from(toward.value());
-        // Moving toward the target: would braking from now on (the rows that push back) stop
-        // the value before it runs past the target's far side? Where the typical estimate says
-        // it would only just, the cautious one (braking less each spread) says it would not.
-        let overshoots = |cautious| {
+        // Moving toward the target: where would braking from now on (the rows that push back,
+        // each less its spread: the braking it can count on) stop the value, beyond the target's
+        // far side (it must brake now), beyond the target's middle, or before it? `None` where
+        // the target has no far side inside the domain (an end stops the value there).
+        let braking_stops = || -> Option<Option<(bool, bool)>> {
             let far = far_side(target, toward)?;
-            let inside = |x: f64| (x - far) * dir < 0.0;
-            // At an end of the domain the end stops the value; past the far side already, the
-            // value is out of the target the other way.
             let within = match self.model.var(var).domain {
                 qcm_algebra::Domain::Continuous(d) => d.min() < far && far < d.max(),
                 qcm_algebra::Domain::Signs(_) => false,
             };
-            if !within || !inside(from) {
-                return Some(false);
+            if !within || (far - from) * dir <= 0.0 {
+                return Some(None);
             }
-            let field = Field::new(self, relation, var, -toward, cautious, state)?;
-            Some(
-                field
-                    .stop(from, vel * vel / 2.0, dir)
-                    .is_none_or(|s| !inside(s.at)),
-            )
+            let middle = (from + step + far) / 2.0;
+            let field = Field::new(self, relation, var, -toward, true, state)?;
+            let stop = field.stop(from, vel * vel / 2.0, dir).map(|s| s.at);
+            let beyond = |x: f64| stop.is_none_or(|s| (s - x) * dir >= 0.0);
+            Some(Some((beyond(far), beyond(middle))))
         };
         // Moving away without the energy to come back over what lies ahead: on, away (the
         // swing). Otherwise toward the target: from rest too, so that if a slope stops the value
@@ -138,11 +136,14 @@ impl<'m> Planner<'m> {
                 (false, true) => ((-toward, Energy::Short), Some((toward, Energy::Enough))),
             }
         } else if vel * dir > 0.0 {
+            // Braking starts where the stop would lie beyond the far side, and once braking, it
+            // goes on until the stop lies before the middle (in between, both are proposed, and
+            // the controller keeps what it was doing): the stop lands in the target's far half.
             let brake = (-toward, Energy::TooMuch);
-            match (overshoots(true)?, overshoots(false)?) {
-                (_, true) => (brake, None),
-                (true, false) => (brake, Some(toward_now)),
-                (false, false) => (toward_now, None),
+            match braking_stops()? {
+                Some((true, _)) => (brake, None),
+                Some((false, true)) => (toward_now, Some(brake)),
+                Some((false, false)) | None => (toward_now, None),
             }
         } else {
             (toward_now, None)

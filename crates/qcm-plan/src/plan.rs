@@ -326,7 +326,8 @@ pub struct PlanOptions {
     /// the potential of that acceleration, each rate less its spread, would not stay below
     /// `v²/2` all the way): then it is pushed on the way it points, a swing that builds up
     /// energy (see `momentum.rs`); and moving toward a target whose far side lies inside the
-    /// domain, it brakes where braking from then on would stop it only beyond that side.
+    /// domain, it brakes where braking from then on would stop it only beyond that side, until
+    /// it would stop before the target's middle.
     /// `false`: the paper's traversal, which oscillates at the foot
     /// of a slope the action cannot climb. Where the value is, the region must determine a row
     /// with a rate for each way pushed, or the paper's traversal is used.

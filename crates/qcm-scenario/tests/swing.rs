@@ -178,17 +178,15 @@ fn the_chain_shows_the_swing() {
 }
 
 /// Where no swing is needed, none is made: into the valley the cart is pushed straight there,
-/// and brakes so as not to run past the target's far side.
+/// and brakes so as to come to rest in the target rather than run past it.
 #[test]
 fn no_swing_where_pushing_toward_the_target_gets_there() {
     let s = scenario("into_the_valley.ron");
     let report = qcm_scenario::run(&s).expect("runs").report;
     assert!(report.success);
-    let signs: Vec<Sign> = report.chain.iter().map(|e| e.actions[0].sign).collect();
-    assert!(
-        matches!(signs[..], [Sign::Minus] | [Sign::Minus, Sign::Plus]),
-        "{signs:?}"
-    );
+    // Pushed straight there (16 steps from rest), braking on arrival: no swing away.
+    assert_eq!(report.chain[0].actions[0].sign, Sign::Minus);
+    assert!(report.steps <= 32, "{} steps", report.steps);
     let goal = Goal(vec![
         Subgoal::ranged(&s.model, "pos", -0.7, -0.6).expect("a goal on pos"),
     ]);
@@ -202,6 +200,38 @@ fn no_swing_where_pushing_toward_the_target_gets_there() {
         true,
     );
     assert_eq!(outcome, Outcome::Attained);
+}
+
+/// Any goal on the position, alone or with the velocity at rest (come to rest there), from
+/// starts across the track at rest and moving either way: 18 targets (-1.15 to 0.55 m, within
+/// 0.03 m) from 10 starts at 3 speeds, 1080 runs. Some of these ask the cart to be at rest on a
+/// slope steeper than its push, which it can be only at the top of a swing: braking so that the
+/// stop lands in the target's far half gets it there too.
+#[test]
+fn every_goal_on_the_track_is_attained_from_everywhere() {
+    let s = scenario("over_the_hill.ron");
+    let mut failed = Vec::new();
+    for g in 0..18 {
+        let target = -1.15 + 0.1 * f64::from(g);
+        for start in 0..10 {
+            for vel_m_s in [-0.3, 0.0, 0.3] {
+                let setup = SwingSetup {
+                    pos_m: -1.15 + 0.19 * f64::from(start),
+                    vel_m_s,
+                };
+                let on_pos = Subgoal::approx(&s.model, "pos", target, 0.03).expect("pos");
+                let at_rest = Subgoal::approx(&s.model, "vel", 0.0, 0.02).expect("vel");
+                for goal in [vec![on_pos], vec![on_pos, at_rest]] {
+                    let n_goals = goal.len();
+                    let (outcome, _) = agent(&s, &Goal(goal), setup, true);
+                    if outcome != Outcome::Attained {
+                        failed.push((target, n_goals, setup));
+                    }
+                }
+            }
+        }
+    }
+    assert!(failed.is_empty(), "{} failed: {failed:?}", failed.len());
 }
 
 /// A goal on the position and on its derivative: come to rest at the bottom (-0.52 m, within
