@@ -45,8 +45,10 @@ pub struct FoldedChain {
 }
 
 /// The chain as the paper lists it: an entry that comes back right after another one (`A B A`)
-/// absorbs the one between when that one held for fewer steps than it did: a correction made
-/// while working on it (re-facing a bearing that drifted, freeing a bumper), which it counts.
+/// absorbs the one between when that one is about another variable and held for fewer steps
+/// than it did: a correction made while working on it (re-facing a bearing that drifted, freeing
+/// a bumper), which it counts. The same variable driven the other way in between (a swing's
+/// half-period) is not a correction: it stays an entry.
 pub fn fold_corrections(full: &[ChainEntry]) -> FoldedChain {
     // Steps each entry of `full` was active (the last one: until the run ended, unknown here).
     let held: Vec<u64> = (0..full.len())
@@ -86,5 +88,49 @@ pub fn fold_corrections(full: &[ChainEntry]) -> FoldedChain {
     FoldedChain {
         entries: folded.into_iter().map(|(entry, _)| entry).collect(),
         entry_of: map,
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn entry(step: u64, var: &str, sign: Sign) -> ChainEntry {
+        ChainEntry {
+            step,
+            var: var.to_owned(),
+            target: Target::Sign(sign),
+            actions: vec![ActionSign {
+                action: "a".to_owned(),
+                sign,
+            }],
+            says: String::new(),
+            corrections: 0,
+        }
+    }
+
+    #[test]
+    fn a_short_stretch_on_another_variable_is_a_correction() {
+        let full = [
+            entry(0, "dist", Sign::Zero),
+            entry(50, "bearing", Sign::Minus),
+            entry(53, "dist", Sign::Zero),
+        ];
+        let folded = fold_corrections(&full);
+        assert_eq!(folded.entries.len(), 1);
+        assert_eq!(folded.entries[0].corrections, 1);
+        assert_eq!(folded.entry_of, vec![0, 0, 0]);
+    }
+
+    #[test]
+    fn the_same_variable_driven_the_other_way_between_stays_an_entry() {
+        let full = [
+            entry(0, "vel", Sign::Plus),
+            entry(40, "vel", Sign::Minus),
+            entry(62, "vel", Sign::Plus),
+        ];
+        let folded = fold_corrections(&full);
+        assert_eq!(folded.entries.len(), 3);
+        assert_eq!(folded.entry_of, vec![0, 1, 2]);
     }
 }
