@@ -4,24 +4,31 @@
 //! exploration goal and uses the planner on its own model to get there. Its aims, in the order
 //! it pursues them:
 //!
-//! 1. **events it has rarely caused**: a change of a discrete value (any value to any other)
-//!    seen fewer than [`FEW_EVENTS`] times, through a row of its model that may give it: reach
-//!    the row's region (with the value where the change starts), then try the row's actions;
-//! 2. **the edges of its experience**: the least and the greatest value it has seen of each
-//!    quantity, while it is rarely there. Events happen at edges (contact, limits); a change
-//!    never seen has no row to aim at, so the explorer goes where it has not been pushed yet;
-//! 3. **states its model predicted wrongly**: the region and the actions of a step whose change
-//!    contradicted the row the model used, to see it again;
-//! 4. **rows it has rarely seen** (never observed rows first), inside their region;
-//! 5. **landmarks it is unsure of**: the band of a landmark's uncertainty, trying each action;
+//! 1. **events it has rarely caused**: a change of a discrete value (from any value to any
+//!    other) seen fewer than [`FEW_EVENTS`] times, from the value it has now. Through a row of
+//!    its model that may give the change: reach the row's region, then try the row's actions.
+//!    Before any row gives it, back to where it happened (one of the times, drawn at random): to
+//!    the value of the quantity that the steps from which the change could start were least
+//!    often as near, then the actions taken then;
+//! 2. **the edges of its experience**: beyond the least and the greatest value of each quantity
+//!    seen with the discrete values it has now, as far as the variable's declared range goes.
+//!    Events happen at edges (contact, limits), and how far a value goes may hang on a discrete
+//!    state (a carried object that a wall stops). In a discrete state it has rarely been in
+//!    (under [`RARE_CONTEXT`] of the steps), the edges come first;
+//! 3. **landmarks it is unsure of**: the band of a landmark's uncertainty, trying each action;
+//! 4. **states its model predicted wrongly**: where a row it was sure of was contradicted, back
+//!    to the region of that state, with the same actions;
+//! 5. **rows it has rarely seen** (never observed rows first), inside their region;
 //! 6. **ranges it has rarely been in**.
 //!
-//! The first aim that has a goal is pursued, except that now and then a later one is, so that
-//! no aim starves. A goal it cannot reach within a while is set aside for a while. A rare event,
-//! or enough surprises, bring the next relearning forward.
+//! The first aim that has a goal is pursued, except that one time in four another one is, so
+//! that no aim starves. A goal that stops coming nearer is set aside for a while, one reached
+//! rests for a while. A rare event ends the quest and relearns at once; enough surprises bring
+//! the next relearning forward.
 //!
-//! It reads nothing but the world's observed values and its own model: no simulator internals,
-//! no ground truth, no variable by name.
+//! It reads nothing but the world's observed values and its own model (the variables' kinds,
+//! declared ranges and bearings, its learned relations): no simulator internals, no ground
+//! truth, no variable by name.
 
 use qcm_algebra::{Condition, Domain, Interval, Sign};
 use qcm_drive::{Controller, Persistence};
@@ -49,6 +56,9 @@ const REST_ROWS: usize = 300;
 const TRY_STEPS: u32 = 25;
 /// A change of a discrete value seen fewer times than this is an event worth causing again.
 const FEW_EVENTS: u32 = 12;
+/// A discrete state (the signs of every discrete value) that less than this share of the steps
+/// were in is rare: there the edges come first.
+const RARE_CONTEXT: f64 = 0.1;
 /// Share of a quantity's seen range, at either end, that counts as its edge.
 const EDGE_SHARE: f64 = 0.04;
 /// An edge is sought while fewer than this many steps were there.
@@ -286,11 +296,21 @@ impl Curious {
         let spec = self.learned.as_ref()?;
         let now = trace.n_rows();
         let mut best: Vec<(f64, Quest)> = Vec::new();
+        let context = self.discrete_context(model, sensed, trace);
+        let in_context = trace
+            .episodes
+            .iter()
+            .flatten()
+            .filter(|row| context.iter().all(|(col, s)| Sign::of(row[*col]) == *s))
+            .count();
+        // In a discrete state it has rarely been in, the explorer first sees how far each value
+        // goes there.
+        let rare_context = (in_context as f64) < RARE_CONTEXT * trace.n_rows() as f64;
         let candidates = self
             .event_quests(model, spec, sensed)
             .into_iter()
             .chain(self.replay_quests(model, trace, sensed))
-            .chain(edge_quests(model, trace))
+            .chain(edge_quests(model, trace, &context))
             .chain(self.surprise_quests(model))
             .chain(self.row_quests(model, spec))
             .chain(self.landmark_quests(model, spec, trace))
@@ -305,7 +325,7 @@ impl Curious {
                 None => best.push((score, quest)),
             }
         }
-        best.sort_by_key(|(_, q)| q.aim);
+        best.sort_by_key(|(_, q)| (!(rare_context && q.aim == Aim::Edge), q.aim));
         if best.is_empty() {
             return None;
         }
@@ -651,6 +671,23 @@ impl Curious {
         quests
     }
 
+    /// The trace's column and the sign now of every discrete observed variable.
+    fn discrete_context(
+        &self,
+        model: &Model,
+        sensed: &[Option<f64>],
+        trace: &Trace,
+    ) -> Vec<(usize, Sign)> {
+        model
+            .observed()
+            .filter(|id| model.var(*id).kind == VarKind::Discrete)
+            .filter_map(|id| {
+                let name = model.name(id);
+                Some((trace.column(name)?, Sign::of(self.value(sensed, name)?)))
+            })
+            .collect()
+    }
+
     /// The value of an observed variable in `sensed`, by name.
     fn value(&self, sensed: &[Option<f64>], name: &str) -> Option<f64> {
         let at = self.observed.iter().position(|n| n == name)?;
@@ -823,21 +860,48 @@ fn seen_range(trace: &Trace, name: &str) -> Option<(f64, f64)> {
     (hi > lo).then_some((lo, hi))
 }
 
-/// Beyond both ends of every quantity's seen range (not an angle's, which has none), scored by
-/// how many steps were at that end. An end at the limit of the variable's declared range is
-/// sought again while fewer than [`EDGE_FEW`] steps were there.
-fn edge_quests(model: &Model, trace: &Trace) -> Vec<(f64, Quest)> {
+/// Beyond both ends of every quantity's range as seen with the discrete values they have now
+/// (not an angle's, which has none), scored by how many steps were at that end. An end at the
+/// limit of the variable's declared range is sought again while fewer than [`EDGE_FEW`] steps
+/// were there.
+///
+/// The edges are those of the discrete state the explorer is in: how far a value goes may hang
+/// on it (a carried object that a wall stops, where without the wall it goes on), and only going
+/// there again under each shows which.
+fn edge_quests(
+    model: &Model,
+    trace: &Trace,
+    sensed_context: &[(usize, Sign)],
+) -> Vec<(f64, Quest)> {
     let mut quests = Vec::new();
+    let in_context = |row: &&Vec<f64>| {
+        sensed_context
+            .iter()
+            .all(|(col, s)| Sign::of(row[*col]) == *s)
+    };
+    let context: String = sensed_context.iter().map(|(_, s)| s.as_char()).collect();
     for id in model.observed() {
         let var = model.var(id);
         if var.kind != VarKind::State || var.angle {
             continue;
         }
-        let (Some(col), Some((lo, hi))) = (trace.column(&var.name), seen_range(trace, &var.name))
+        let (Some(col), Some((all_lo, all_hi))) =
+            (trace.column(&var.name), seen_range(trace, &var.name))
         else {
             continue;
         };
-        let width = (hi - lo) * EDGE_SHARE;
+        let (lo, hi) = trace
+            .episodes
+            .iter()
+            .flatten()
+            .filter(in_context)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), row| {
+                (lo.min(row[col]), hi.max(row[col]))
+            });
+        if hi <= lo {
+            continue;
+        }
+        let width = (all_hi - all_lo) * EDGE_SHARE;
         let (floor, ceiling) = match var.domain {
             Domain::Continuous(range) => (range.min(), range.max()),
             Domain::Signs(_) => (f64::NEG_INFINITY, f64::INFINITY),
@@ -862,6 +926,7 @@ fn edge_quests(model: &Model, trace: &Trace) -> Vec<(f64, Quest)> {
                 .episodes
                 .iter()
                 .flatten()
+                .filter(in_context)
                 .filter(|row| {
                     (edge.0..=edge.1).contains(&row[col]) || (goal.0..=goal.1).contains(&row[col])
                 })
@@ -873,7 +938,7 @@ fn edge_quests(model: &Model, trace: &Trace) -> Vec<(f64, Quest)> {
             let Some(subgoal) = ranged(model, id, goal.0, goal.1) else {
                 continue;
             };
-            let key = format!("edge#{}#{end}", var.name);
+            let key = format!("edge#{}#{end}#{context}", var.name);
             quests.push((there as f64, Quest::to(Aim::Edge, subgoal, key)));
         }
     }

@@ -133,3 +133,32 @@ fn the_guided_tour_teaches_blocking_the_grip_and_the_press() {
     let plan = qcm_plan::Planner::new(&with_learned.model).plan(&with_learned.goal, &state);
     assert!(!plan.proposals.is_empty(), "{plan:?}");
 }
+
+/// The curious explorer causes the task's events on its own, from its own model and the observed
+/// values (issue 8, item 5): before it set itself goals on the changes of discrete values, it
+/// pressed the button in no episode of 24,000 steps (seed 1) and gripped the object 3 times.
+#[test]
+fn the_curious_explorer_presses_the_button_and_grips_the_object_on_its_own() {
+    let scenario = scenario();
+    let exploration = explore(
+        &scenario,
+        &ExploreOptions::new(9600, Policy::Curious),
+        &mut |_| {},
+    )
+    .expect("explores");
+    let trace = &exploration.trace;
+    let count = |name: &str| {
+        let col = trace.column(name).expect("column");
+        trace
+            .episodes
+            .iter()
+            .flat_map(|rows| rows.windows(2))
+            .filter(|w| w[0][col] < 0.5 && w[1][col] > 0.5)
+            .count()
+    };
+    let (presses, grips) = (count("red_pressed"), count("holding"));
+    assert!(
+        presses >= 2 && grips >= 2,
+        "{presses} presses, {grips} grips"
+    );
+}
