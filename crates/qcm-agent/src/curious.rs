@@ -7,9 +7,9 @@
 //! 1. **events it has rarely caused**: a change of a discrete value (from any value to any
 //!    other) seen fewer than [`FEW_EVENTS`] times, from the value it has now. Through a row of
 //!    its model that may give the change: reach the row's region, then try the row's actions.
-//!    Before any row gives it, back to where it happened (one of the times, drawn at random): to
-//!    the value of the quantity that the steps from which the change could start were least
-//!    often as near, then the actions taken then;
+//!    Before any row gives it, back to where it happened: to the values (over the times it
+//!    happened) of the quantity that the steps from which the change could start were least
+//!    often as near, then the actions most often taken then;
 //! 2. **the edges of its experience**: beyond the least and the greatest value of each quantity
 //!    seen with the discrete values it has now, as far as the variable's declared range goes.
 //!    Events happen at edges (contact, limits), and how far a value goes may hang on a discrete
