@@ -103,6 +103,9 @@ pub struct Region {
     pub seen: Vec<(VarId, Interval)>,
     /// The typical rate of the target's change under each row that declares one.
     pub rates: Vec<(Vec<Sign>, Rate)>,
+    /// For a learned model: how many samples agree with each row that declares its evidence
+    /// (support times purity); empty for a hand-written one.
+    pub evidence: Vec<(Vec<Sign>, f64)>,
 }
 
 /// How fast a relation's target changes under one row: magnitude per second and its spread.
@@ -122,6 +125,15 @@ impl Region {
             .iter()
             .find(|(k, _)| *k == var)
             .is_none_or(|(_, range)| range.contains(x))
+    }
+
+    /// How many samples agree with a row (support times purity), when the region declares its
+    /// evidence.
+    pub fn agreeing(&self, row: &[Sign]) -> Option<f64> {
+        self.evidence
+            .iter()
+            .find(|(r, _)| r.as_slice() == row)
+            .map(|(_, n)| *n)
     }
 
     /// The declared rate of a row, if any.

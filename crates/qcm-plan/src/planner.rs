@@ -1,6 +1,7 @@
 //! The reverse-graph traversal (the paper's Algorithms 1 and 2, as section 5.1 describes them).
 
 use std::cell::RefCell;
+use std::cmp::Ordering;
 
 use qcm_algebra::{Condition, Sign, SignSet};
 use qcm_model::{Model, RegionIdx, Relation, VarId, VarKind};
@@ -396,12 +397,33 @@ impl<'m> Planner<'m> {
                     })
                 })
                 .collect();
+            // The row more samples agree with (a learned model's evidence; a hand-written model
+            // declares none, and this criterion says nothing): for an event (the change of a
+            // discrete value, read from the stays that brought it about) before the room, since
+            // how long a row keeps the state in the region says little of whether the event
+            // comes; for a flow, among rows otherwise alike.
+            let event = matches!(
+                self.model.var(last).kind,
+                VarKind::Change { of } if self.model.var(of).kind == VarKind::Discrete
+            );
+            let backing: Vec<f64> = rows
+                .iter()
+                .map(|row| {
+                    relation
+                        .region(region)
+                        .and_then(|r| r.agreeing(row))
+                        .unwrap_or(0.0)
+                })
+                .collect();
             let mut order: Vec<usize> = (0..rows.len()).collect();
             order.sort_by(|a, b| {
+                let backed = backing[*b].total_cmp(&backing[*a]);
                 disturbs[*a]
                     .cmp(&disturbs[*b])
+                    .then(if event { backed } else { Ordering::Equal })
                     .then(swing[*a].total_cmp(&swing[*b]))
                     .then(room[*b].total_cmp(&room[*a]))
+                    .then(backed)
             });
             rows = order.into_iter().map(|i| rows[i].clone()).collect();
         }

@@ -140,11 +140,24 @@ impl Builder {
         let rates = self.rates(&reg.rates, parents.len(), name, |row| {
             r.site.with(Detail::RegionKey(idx, "rates", row.to_owned()))
         });
+        // Evidence is what a learner reports; a key that is not a row of the table says nothing.
+        let evidence = reg
+            .evidence
+            .iter()
+            .filter_map(|(row, e)| {
+                let row = Sign::parse_row(row)
+                    .ok()
+                    .filter(|r| r.len() == parents.len())?;
+                let agreeing = e.support as f64 * e.purity;
+                agreeing.is_finite().then_some((row, agreeing))
+            })
+            .collect();
         Some(Region {
             when: OperatingRegion { conditions },
             table,
             seen,
             rates,
+            evidence,
         })
     }
 
