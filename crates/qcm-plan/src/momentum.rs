@@ -61,8 +61,9 @@ pub(crate) struct Momentum {
 impl<'m> Planner<'m> {
     /// The momentum rule's decision for `var` (a value with a declared derivative) to reach
     /// `target` from the state; `None` when the rule does not apply: no derivative, no value for
-    /// it, no action among the parents of its change, the target already holds, or the model determines no row where the value is (every
-    /// row of more than one sign, or a row that moves it without a rate).
+    /// it, no action among the parents of its change, the target already holds, or the model
+    /// determines no row where the value is (every row of more than one sign, or a row that moves
+    /// it without a rate).
     pub(crate) fn momentum_choice(
         &self,
         var: VarId,
