@@ -58,6 +58,46 @@ fn bench_plan(c: &mut Criterion) {
     group.finish();
 }
 
+/// The momentum rule's cost: one plan of the swing world's model (a position with its velocity
+/// as derivative) to get over the hill, from rest in the valley (short of energy), swinging
+/// away, and with enough energy to arrive; and the paper's traversal from the same states.
+fn bench_momentum(c: &mut Criterion) {
+    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/swing.ron");
+    let Ok(model) = qcm_model::load_file(path) else {
+        return;
+    };
+    let Ok(goal) = Subgoal::ranged(&model, "pos", 0.5, 0.6) else {
+        return;
+    };
+    let goal = Goal(vec![goal]);
+    let states = [
+        ("at_rest", -0.5, 0.0),
+        ("swinging_away", -0.7, -0.2),
+        ("enough", -0.4, 0.45),
+    ];
+    let mut group = c.benchmark_group("plan_momentum");
+    for momentum in [true, false] {
+        let planner = Planner::with_options(
+            &model,
+            PlanOptions {
+                momentum,
+                ..PlanOptions::default()
+            },
+        );
+        for (name, pos, vel) in states {
+            let state = State::from_fn(&model, |var| match var {
+                "pos" => Some(pos),
+                _ => Some(vel),
+            });
+            let label = format!("{}/{name}", if momentum { "momentum" } else { "paper" });
+            group.bench_with_input(BenchmarkId::from_parameter(label), &state, |b, state| {
+                b.iter(|| planner.plan(&goal, state))
+            });
+        }
+    }
+    group.finish();
+}
+
 /// The model of `n` entities: each a Pole Coordinate Graph (a distance and its bearing, moved by
 /// one drive action), as the canonical model's `pcg` template, with a bumper that stops every
 /// distance while it touches.
@@ -187,5 +227,5 @@ fn bench_scaling(c: &mut Criterion) {
     group.finish();
 }
 
-criterion_group!(benches, bench_plan, bench_scaling);
+criterion_group!(benches, bench_plan, bench_scaling, bench_momentum);
 criterion_main!(benches);
