@@ -74,7 +74,8 @@ const SURE_PURITY: f64 = 0.9;
 const SURPRISES_KEPT: usize = 8;
 /// Bins per continuous value for the novelty count.
 const N_BINS: usize = 6;
-/// How often a goal may be set aside (within [`FORGET_ROWS`]) before it is left alone.
+/// How often a goal may be set aside (within [`FORGET_ROWS`]) before it is left alone; a goal
+/// the model has no plan for at all waits only for the next relearning.
 const SET_ASIDE_LIMIT: usize = 2;
 /// Rows after which a goal set aside may be tried again.
 const FORGET_ROWS: usize = 6000;
@@ -162,6 +163,11 @@ pub struct Curious {
     set_aside: Vec<(String, usize)>,
     /// Goals reached lately, with the trace's row count when they were.
     reached: Vec<(String, usize)>,
+    /// Goals the model had no plan for, until the next relearning.
+    unplanned: Vec<String>,
+    /// Steps since the episode began, and the median length of the episodes recorded before.
+    episode_step: usize,
+    episode_rows: Option<usize>,
     /// How near the quest's goal has come (see [`Curious::distance`]) and when it last came
     /// nearer.
     nearest: (f64, u32),
@@ -198,6 +204,9 @@ impl Curious {
             trying: 0,
             set_aside: Vec::new(),
             reached: Vec::new(),
+            unplanned: Vec::new(),
+            episode_step: 0,
+            episode_rows: None,
             nearest: (f64::INFINITY, 0),
             babble: Babble::new(world),
             babbling: 200,
@@ -210,6 +219,11 @@ impl Curious {
         self.learned_at = trace.n_rows();
         self.surprises = 0;
         self.relearn_now = false;
+        self.unplanned.clear();
+        let mut lengths: Vec<usize> = trace.episodes.iter().map(Vec::len).collect();
+        lengths.pop();
+        lengths.sort_unstable();
+        self.episode_rows = lengths.get(lengths.len() / 2).copied();
         self.learned = learn(&self.schema, trace, &LearnOptions::default())
             .ok()
             .map(|l| l.spec);
@@ -238,6 +252,7 @@ impl Curious {
             .filter(|(k, at)| k == key && at + FORGET_ROWS > now)
             .count()
             >= SET_ASIDE_LIMIT
+            || self.unplanned.iter().any(|k| k == key)
             || self
                 .reached
                 .iter()
@@ -417,12 +432,28 @@ impl Curious {
         model: &'a Model,
         sensed: &'a [Option<f64>],
     ) -> impl Iterator<Item = &'a ChangeSeen> + 'a {
+        let early = self.episode_rows.is_some_and(|n| self.episode_step < n / 2);
         self.changes.iter().filter(move |c| {
             c.count < FEW_EVENTS
+                && !(early && self.is_latch(c))
                 && self
                     .value(sensed, model.name(c.var))
                     .is_some_and(|x| Sign::of(x) == c.from)
         })
+    }
+
+    /// Whether a change has been seen but never undone: a latch, as far as the explorer knows.
+    /// Causing it ends for the episode what can be explored before it (a wall gone for good
+    /// leaves nothing to learn about the wall), so latches wait for the second half of an
+    /// episode.
+    fn is_latch(&self, change: &ChangeSeen) -> bool {
+        let to = Sign::of(f64::from(change.from.value() + change.change.value()));
+        change.count > 0
+            && self
+                .changes
+                .iter()
+                .filter(|c| c.var == change.var && c.from == to && c.change == -change.change)
+                .all(|c| c.count == 0)
     }
 
     /// Where a change seen fewer than [`FEW_EVENTS`] times happened, for changes no row of the
@@ -789,6 +820,9 @@ impl Curious {
         if done {
             self.reached.push((quest.key.clone(), now));
             self.reached.retain(|(_, at)| at + REST_ROWS > now);
+        } else if self.steps_on_quest <= 1 {
+            // No plan at all: the next model may have one.
+            self.unplanned.push(quest.key.clone());
         } else {
             self.set_aside.push((quest.key.clone(), now));
             self.set_aside.retain(|(_, at)| at + FORGET_ROWS > now);
@@ -997,6 +1031,7 @@ fn region_goal(model: &Model, conditions: &[(VarId, Condition)]) -> Option<Goal>
 impl Chooser for Curious {
     fn reset(&mut self, rng: &mut ChaCha8Rng) {
         self.quest = None;
+        self.episode_step = 0;
         self.predictions.clear();
         self.last_step = None;
         self.babble.reset(rng);
@@ -1008,6 +1043,7 @@ impl Chooser for Curious {
         rng: &mut ChaCha8Rng,
         trace: &Trace,
     ) -> Vec<Option<Sign>> {
+        self.episode_step += 1;
         self.check_step(sensed, trace);
         let due = trace.n_rows() >= self.learned_at + RELEARN_EVERY
             || self.surprises >= SURPRISES_TO_RELEARN
