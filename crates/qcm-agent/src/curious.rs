@@ -9,7 +9,9 @@
 //!    its model that may give the change: reach the row's region, then try the row's actions.
 //!    Before any row gives it, back to where it happened: to the values (over the times it
 //!    happened) of the quantity that the steps from which the change could start were least
-//!    often as near, then the actions most often taken then;
+//!    often as near, then the actions most often taken then. A change seen but never undone (a
+//!    latch) waits for the second half of an episode: causing it ends what can be explored
+//!    before it;
 //! 2. **the edges of its experience**: beyond the least and the greatest value of each quantity
 //!    seen with the discrete values it has now, as far as the variable's declared range goes.
 //!    Events happen at edges (contact, limits), and how far a value goes may hang on a discrete
@@ -22,9 +24,9 @@
 //! 6. **ranges it has rarely been in**.
 //!
 //! The first aim that has a goal is pursued, except that one time in four another one is, so
-//! that no aim starves. A goal that stops coming nearer is set aside for a while, one reached
-//! rests for a while. A rare event ends the quest and relearns at once; enough surprises bring
-//! the next relearning forward.
+//! that no aim starves. A goal that stops coming nearer is set aside for a while (one the model
+//! has no plan for, until the next relearning), one reached rests for a while. A rare event
+//! ends the quest and relearns at once; enough surprises bring the next relearning forward.
 //!
 //! It reads nothing but the world's observed values and its own model (the variables' kinds,
 //! declared ranges and bearings, its learned relations): no simulator internals, no ground
