@@ -132,6 +132,17 @@ fn model_spec(u: &mut Unstructured) -> Result<ModelSpec> {
             state.bearing = Some(u.choose(&angles)?.clone());
         }
     }
+    // A state may declare another as its derivative (a second-order chain, for the momentum
+    // rule).
+    let names: Vec<String> = spec.states.iter().map(|s| s.name.clone()).collect();
+    for state in spec.states.iter_mut().filter(|s| !s.angle) {
+        if names.len() > 1 && u.ratio(1, 3)? {
+            let other = u.choose(&names)?;
+            if *other != state.name {
+                state.derivative = Some(other.clone());
+            }
+        }
+    }
     for i in 0..n_discretes {
         let values = *u.choose(&DISCRETE_SIGNS)?;
         spec.discretes.push(DiscreteSpec {
@@ -374,6 +385,7 @@ fn problem(u: &mut Unstructured, model: &Model) -> Result<(State, Goal, PlanOpti
         step_s: *u.choose(&[None, Some(1.0 / 60.0), Some(0.5)])?,
         face_floor_deg: *u.choose(&[0.0, 2.0])?,
         max_depth: u.int_in_range(1..=64)?,
+        momentum: u.arbitrary()?,
     };
     Ok((state, Goal(goal), options))
 }

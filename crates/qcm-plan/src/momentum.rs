@@ -206,6 +206,12 @@ impl<'m> Planner<'m> {
                 energy,
             },
         });
+        // The link is a step of the traversal like any other: cut as a loop or too deep.
+        if let Some(reason) = self.cut(chain) {
+            plan.block(chain, reason);
+            chain.pop();
+            return;
+        }
         for (parent, sign) in relation.parents.iter().zip(&row) {
             if self.model.var(*parent).is_observed() {
                 continue;

@@ -183,15 +183,7 @@ impl<'m> Planner<'m> {
         let Some(&Link { subgoal, .. }) = chain.last() else {
             return;
         };
-        let earlier = &chain[..chain.len() - 1];
-        let cut = if earlier.iter().any(|l| l.subgoal == subgoal) {
-            Some(Reason::Loop)
-        } else if chain.len() > self.options.max_depth {
-            Some(Reason::TooDeep)
-        } else {
-            None
-        };
-        if let Some(reason) = cut {
+        if let Some(reason) = self.cut(chain) {
             plan.block(chain, reason);
             return;
         }
@@ -275,6 +267,19 @@ impl<'m> Planner<'m> {
             // Ranges or values asked of an action or a change are rejected when goals are built;
             // one that arrives anyway is a branch with nothing to do.
             _ => plan.block(chain, Reason::NoRelation),
+        }
+    }
+
+    /// Why the chain must stop at its last link: its subgoal is already on the chain (a loop),
+    /// or the chain is longer than [`PlanOptions::max_depth`].
+    pub(crate) fn cut(&self, chain: &[Link]) -> Option<Reason> {
+        let (last, earlier) = chain.split_last()?;
+        if earlier.iter().any(|l| l.subgoal == last.subgoal) {
+            Some(Reason::Loop)
+        } else if chain.len() > self.options.max_depth {
+            Some(Reason::TooDeep)
+        } else {
+            None
         }
     }
 

@@ -17,6 +17,9 @@ struct Case {
     state: BTreeMap<String, f64>,
     #[serde(default)]
     anti_orbit: Option<f64>,
+    /// The traversal's depth limit (default: the planner's).
+    #[serde(default)]
+    max_depth: Option<usize>,
 }
 
 #[derive(Deserialize)]
@@ -47,6 +50,7 @@ fn check(path: &Path) -> String {
     let state = State::from_fn(&model, |name| case.state.get(name).copied());
     let options = PlanOptions {
         anti_orbit_tolerance: case.anti_orbit,
+        max_depth: case.max_depth.unwrap_or(PlanOptions::default().max_depth),
         ..PlanOptions::default()
     };
     let plan = Planner::with_options(&model, options).plan(&goal, &state);
