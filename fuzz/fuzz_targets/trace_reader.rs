@@ -28,15 +28,15 @@ fuzz_target!(|data: &[u8]| {
     };
     let file = Path::new("fuzz.csv");
     match qcm_learn::read_trace_for(schema(), text, file) {
-        // A trace whose rows span more seconds than an f64 holds (times near 1e308) is written
-        // with an infinite time, which the reader rightly refuses: that is not a round trip.
-        Ok(trace) if !spans_finite_time(&trace) => {}
+        // A trace is written back with the times it was read with, so every trace that reads
+        // round-trips, times near 1e308 included, and with the same step.
         Ok(trace) => {
             let written = trace.to_csv();
             match qcm_learn::read_trace_for(schema(), &written, file) {
                 Ok(again) => {
                     assert_eq!(again.columns, trace.columns);
                     assert_eq!(again.episodes, trace.episodes);
+                    assert_eq!(again.step_s, trace.step_s);
                 }
                 Err(e) => panic!("a written trace does not read back: {e}\n{written}"),
             }
@@ -47,11 +47,3 @@ fuzz_target!(|data: &[u8]| {
         }
     }
 });
-
-/// Whether every row's time as [`qcm_learn::Trace::to_csv`] writes it is finite.
-fn spans_finite_time(trace: &qcm_learn::Trace) -> bool {
-    let longest = trace.episodes.iter().map(Vec::len).max().unwrap_or(0);
-    trace
-        .step_s
-        .is_none_or(|step_s| (longest as f64 * step_s).is_finite())
-}

@@ -106,7 +106,7 @@ pub enum TraceErrorKind {
     },
     /// Two rows further apart in time than an `f64` holds: their step, which the learner's
     /// rates are per, would be infinite.
-    #[error("the step from {previous} to {now} is more seconds than a number holds")]
+    #[error("the step from {previous:e} to {now:e} is more seconds than a number holds")]
     StepTooLong {
         /// The previous row's time.
         previous: f64,
