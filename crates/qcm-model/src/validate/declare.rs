@@ -167,61 +167,54 @@ impl Builder {
     }
 
     fn resolve_bearing(&mut self, s: &Sited<StateSpec>) {
-        let (Some(bearing), Some(id)) = (&s.item.bearing, self.by_name.get(&s.item.name).copied())
+        let (Some(name), Some(id)) = (&s.item.bearing, self.by_name.get(&s.item.name).copied())
         else {
             return;
         };
-        let site = s
-            .site
-            .with(Detail::Literal(s.raw.bearing.clone().unwrap_or_default()));
-        match self.by_name.get(bearing).copied() {
-            Some(b) if self.variables[b.0].kind == VarKind::State => {
-                self.variables[id.0].bearing = Some(b)
-            }
-            Some(_) => self.problems.push((
-                ModelErrorKind::BearingNotState {
-                    name: bearing.clone(),
-                    of: s.item.name.clone(),
-                },
-                site,
-            )),
-            None => self.problems.push((
-                ModelErrorKind::UnknownVariable {
-                    name: bearing.clone(),
-                    role: format!("the bearing of {}", s.item.name),
-                },
-                site,
-            )),
+        let not_state = ModelErrorKind::BearingNotState {
+            name: name.clone(),
+            of: s.item.name.clone(),
+        };
+        if let Some(b) = self.other_state(s, name, "bearing", not_state, |_| true) {
+            self.variables[id.0].bearing = Some(b);
         }
     }
 
     fn resolve_derivative(&mut self, s: &Sited<StateSpec>) {
-        let (Some(derivative), Some(id)) =
-            (&s.item.derivative, self.by_name.get(&s.item.name).copied())
+        let (Some(name), Some(id)) = (&s.item.derivative, self.by_name.get(&s.item.name).copied())
         else {
             return;
         };
-        let site = s.site.with(Detail::Literal(
-            s.raw.derivative.clone().unwrap_or_default(),
-        ));
-        match self.by_name.get(derivative).copied() {
-            Some(d) if d != id && self.variables[d.0].kind == VarKind::State => {
-                self.variables[id.0].derivative = Some(d)
-            }
-            Some(_) => self.problems.push((
-                ModelErrorKind::DerivativeNotState {
-                    name: derivative.clone(),
-                    of: s.item.name.clone(),
-                },
-                site,
-            )),
-            None => self.problems.push((
-                ModelErrorKind::UnknownVariable {
-                    name: derivative.clone(),
-                    role: format!("the derivative of {}", s.item.name),
-                },
-                site,
-            )),
+        let not_state = ModelErrorKind::DerivativeNotState {
+            name: name.clone(),
+            of: s.item.name.clone(),
+        };
+        if let Some(d) = self.other_state(s, name, "derivative", not_state, |d| d != id) {
+            self.variables[id.0].derivative = Some(d);
         }
+    }
+
+    /// The state variable `name` that state `s` refers to in its field `role`, when it is one
+    /// and `allowed`; otherwise the problem is recorded at the field's value: `not_state`, or an
+    /// unknown variable.
+    fn other_state(
+        &mut self,
+        s: &Sited<StateSpec>,
+        name: &str,
+        role: &'static str,
+        not_state: ModelErrorKind,
+        allowed: impl Fn(VarId) -> bool,
+    ) -> Option<VarId> {
+        let site = s.site.with(Detail::Field(role));
+        let problem = match self.by_name.get(name).copied() {
+            Some(v) if self.variables[v.0].kind == VarKind::State && allowed(v) => return Some(v),
+            Some(_) => not_state,
+            None => ModelErrorKind::UnknownVariable {
+                name: name.to_owned(),
+                role: format!("the {role} of {}", s.item.name),
+            },
+        };
+        self.problems.push((problem, site));
+        None
     }
 }
