@@ -35,23 +35,29 @@ pub(crate) fn derivatives(model: &Model, trace: &Trace) -> Vec<(VarId, VarId)> {
         .collect();
     let mut found = Vec::new();
     for &(x, cx) in &states {
+        // The steps where `x` moves, with its change per second: read once for every `y`.
+        let moving: Vec<(f64, &[Vec<f64>])> = trace
+            .episodes
+            .iter()
+            .flat_map(|e| e.windows(2))
+            .map(|rows| ((rows[1][cx] - rows[0][cx]) / step_s, rows))
+            .filter(|(rate, _)| *rate != 0.0)
+            .collect();
+        if moving.len() < MIN_STEPS {
+            continue;
+        }
+        let moved: f64 = moving.iter().map(|(rate, _)| rate * rate).sum();
         let best = states
             .iter()
             .filter(|(y, _)| *y != x)
             .filter_map(|&(y, cy)| {
-                let (mut moved, mut residual, mut steps) = (0.0, 0.0, 0);
-                for row in trace.episodes.iter().flat_map(|e| e.windows(2)) {
-                    let rate = (row[1][cx] - row[0][cx]) / step_s;
-                    if rate == 0.0 {
-                        continue;
-                    }
-                    let mean = (row[0][cy] + row[1][cy]) / 2.0;
-                    moved += rate * rate;
-                    residual += (rate - mean) * (rate - mean);
-                    steps += 1;
-                }
+                let residual: f64 = moving
+                    .iter()
+                    .map(|(rate, rows)| rate - (rows[0][cy] + rows[1][cy]) / 2.0)
+                    .map(|miss| miss * miss)
+                    .sum();
                 let share = residual / moved;
-                (steps >= MIN_STEPS && share < MAX_RESIDUAL).then_some((y, share))
+                (share < MAX_RESIDUAL).then_some((y, share))
             })
             .min_by(|a, b| a.1.total_cmp(&b.1));
         if let Some((y, _)) = best {
