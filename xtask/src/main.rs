@@ -76,6 +76,10 @@ enum Command {
         /// actions stay the same): more than 1 for sensors noisier than a step's motion.
         #[arg(long, default_value_t = 1)]
         window: usize,
+        /// Split each event's regions first on the event's own value, with landmarks where the
+        /// events end (see README, "The learning curve over seeds").
+        #[arg(long)]
+        events_by_value: bool,
     },
     /// For each policy and seed, explore, learn at checkpoints, and judge each learned model:
     /// working when it completes the scenario and at least 95% of the 200 random layouts (seed
@@ -121,6 +125,9 @@ enum Command {
         /// this file.
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
+        /// Learn with `learn --events-by-value`.
+        #[arg(long)]
+        events_by_value: bool,
     },
     /// Run a scenario on many random layouts and print the success rate per class of layout and
     /// the steps against the wall-aware lower bound.
@@ -197,12 +204,14 @@ fn main() -> ExitCode {
             deadband,
             min_support,
             window,
+            events_by_value,
         } => {
             let options = qcm_scenario::LearnOptions {
                 noise,
                 deadband,
                 min_support,
                 window,
+                events_by_value,
                 ..qcm_scenario::LearnOptions::default()
             };
             done(learn(&trace, schema, &out, options))
@@ -215,12 +224,14 @@ fn main() -> ExitCode {
             all_layouts,
             runs,
             svg,
+            events_by_value,
         } => {
             let mut options =
                 qcm_scenario::CurveOptions::new(&policies, &checkpoints, &seed_list(&seeds));
             if all_layouts {
                 options.judging = qcm_scenario::Judging::Full;
             }
+            options.learn.events_by_value = events_by_value;
             done(curve(&scenario, &options, runs, svg.as_deref()))
         }
         Command::Sweep {

@@ -36,6 +36,12 @@ pub struct LearnOptions {
     pub window: usize,
     /// Deepest context split (default 8).
     pub max_depth: usize,
+    /// Whether an event's regions are first split on the event's own value, with each
+    /// landmark where the events end rather than midway (default `false`; see
+    /// [`crate::tree::TreeOptions::by_value`]). On the robot's guided tour (20 seeds) it gives
+    /// models that complete far more layouts from 24,000 steps, and fewer from 48,000, where
+    /// it lets more cuts on proxies pay.
+    pub events_by_value: bool,
     /// Values of a continuous variable closer than this (in its units) are one value: no
     /// operating region is narrower (default 1e-6, the precision landmarks are written with).
     pub resolution: f64,
@@ -51,6 +57,7 @@ impl Default for LearnOptions {
             window: 1,
             max_depth: 8,
             resolution: 1e-6,
+            events_by_value: false,
         }
     }
 }
@@ -127,6 +134,7 @@ pub fn learn(
         resolution: options.resolution,
         events: false,
         barriers: false,
+        by_value: options.events_by_value,
     };
     for target in 0..data.observed.len() {
         let events = model.var(data.observed[target]).kind == VarKind::Discrete;

@@ -139,6 +139,9 @@ pub struct TreeOptions {
     /// Whether to look for barriers on the target's own value once the tree is grown (see
     /// `tree/barrier.rs`): for a quantity that does not wrap around.
     pub barriers: bool,
+    /// For an event: split first on the event's own value (which changes can happen at all
+    /// depends on it), and put each landmark where the events end (see `Grower::border`).
+    pub by_value: bool,
 }
 
 /// The leaves and landmarks learned for one target.
@@ -235,6 +238,7 @@ pub fn grow(
         .collect();
     let mut grower = Grower {
         samples,
+        target,
         continuous,
         contexts: &sorted.contexts,
         root,
@@ -291,6 +295,8 @@ pub fn grow(
 
 struct Grower<'s> {
     samples: &'s Samples,
+    /// The observed variable whose change the tree explains.
+    target: usize,
     contexts: &'s [usize],
     /// Per context: whether it is continuous (its intervals must not be points).
     continuous: Vec<bool>,
@@ -426,7 +432,15 @@ impl Grower<'_> {
         let counts = self.counts(&sorted[0]);
         let bits = self.bits(&counts);
         let seen = self.seen(&sorted);
-        let best = if bits <= self.least_bits(&counts) + 1e-9 || depth >= self.options.max_depth {
+        let own = if depth == 0 {
+            self.own_split(&sorted)
+        } else {
+            None
+        };
+        let forced = own.is_some();
+        let best = if forced {
+            own
+        } else if bits <= self.least_bits(&counts) + 1e-9 || depth >= self.options.max_depth {
             None
         } else {
             self.best_split(&sorted, &counts, bits)
@@ -439,7 +453,24 @@ impl Grower<'_> {
             return;
         };
         let var = self.contexts[split.axis];
-        let marks = self.place_landmarks(&sorted[split.axis], var, &split.cuts);
+        let marks = if forced {
+            let values = &self.samples.context[var];
+            let list = &sorted[split.axis];
+            split
+                .cuts
+                .iter()
+                .map(|&k| {
+                    let (lo, hi) = (values[list[k] as usize], values[list[k + 1] as usize]);
+                    Landmark {
+                        var,
+                        value: lo + (hi - lo) / 2.0,
+                        error: (hi - lo) / 2.0,
+                    }
+                })
+                .collect()
+        } else {
+            self.place_landmarks(&sorted[split.axis], var, &split.cuts)
+        };
         let values = &self.samples.context[var];
         for &i in &sorted[0] {
             let x = values[i as usize];
@@ -551,6 +582,8 @@ impl Grower<'_> {
                 (f64::NEG_INFINITY, f64::INFINITY),
                 (f64::INFINITY, f64::NEG_INFINITY),
             );
+            // For an event, where each pair's events end (see `Grower::border`).
+            let mut ats = Vec::new();
             for &a in &below {
                 for &b in &above {
                     let (la, lb) = (&self.leaves[a], &self.leaves[b]);
@@ -576,10 +609,11 @@ impl Grower<'_> {
                             .total_cmp(&values[*y as usize])
                             .then(x.cmp(y))
                     });
-                    let (lo, hi) = self.likely_border(&pair, values);
+                    let (lo, hi, at) = self.border(&pair, values);
                     if lo >= hi {
                         continue;
                     }
+                    ats.push(at);
                     meet = (meet.0.max(lo), meet.1.min(hi));
                     hull = (hull.0.min(lo), hull.1.max(hi));
                 }
@@ -603,8 +637,22 @@ impl Grower<'_> {
                     hi = hi.min(*max);
                 }
             }
-            let value = lo + (hi - lo) / 2.0;
-            if !(lo < hi && root.0 < value && value < root.1) || value == mark.value {
+            let mid = lo + (hi - lo) / 2.0;
+            let value = if self.options.events && self.options.by_value && lo < hi {
+                (ats.iter().sum::<f64>() / ats.len() as f64).clamp(lo, hi)
+            } else {
+                mid
+            };
+            let error = (value - lo).max(hi - value);
+            if !(lo < hi && root.0 < value && value < root.1) {
+                continue;
+            }
+            if value == mark.value {
+                // An event's landmark that stays where the events end may still be less sure
+                // of the other side than its first placing said.
+                if self.options.events && self.options.by_value && error > mark.error {
+                    self.landmarks[li] = Some(Landmark { error, ..mark });
+                }
                 continue;
             }
             for &l in below.iter().chain(&above) {
@@ -619,11 +667,7 @@ impl Grower<'_> {
                     }
                 }
             }
-            self.landmarks[li] = Some(Landmark {
-                var,
-                value,
-                error: (hi - lo) / 2.0,
-            });
+            self.landmarks[li] = Some(Landmark { var, value, error });
             moved = true;
         }
         if moved {
@@ -769,6 +813,24 @@ impl Grower<'_> {
                 Some((var, value(list.first()?), value(list.last()?)))
             })
             .collect()
+    }
+
+    /// For an event, the first split is on the event's own value, between each two values it
+    /// takes: which changes can happen at all depends on it (a latched button already pressed
+    /// cannot be pressed, an object not held cannot be dropped), so each value's part is where
+    /// one kind of event is told from its absence, and the samples that could not show it do
+    /// not dilute it. Parts that end up reading the same are merged again.
+    fn own_split(&self, sorted: &[Vec<u32>]) -> Option<Split> {
+        if !(self.options.events && self.options.by_value) {
+            return None;
+        }
+        let axis = self.contexts.iter().position(|&c| c == self.target)?;
+        let list = &sorted[axis];
+        let values = &self.samples.context[self.target];
+        let cuts: Vec<usize> = (0..list.len().saturating_sub(1))
+            .filter(|&k| values[list[k] as usize] != values[list[k + 1] as usize])
+            .collect();
+        (!cuts.is_empty() && cuts.len() <= 2).then_some(Split { axis, cuts })
     }
 
     /// The variable whose best interval codes the node's labels shortest, if any cut pays.
@@ -929,7 +991,14 @@ impl Grower<'_> {
     /// over a sample whose behaviour is the same on both sides costs nothing, over one that
     /// behaves like its side costs a contradiction); with noise it widens as far as the data
     /// leave the border in doubt.
-    fn likely_border(&self, list: &[u32], values: &[f64]) -> (f64, f64) {
+    ///
+    /// Returns that stretch and where the border's landmark goes: in the middle for a
+    /// quantity's change. For an event, where the events end:
+    /// a sample without the event says little of where the event stops happening (most steps
+    /// have none), while the last place an event happened bounds the place where it is seen to
+    /// happen, which is what a planner aims for. The landmark then goes between the last event
+    /// and the next sample, and its uncertainty reaches across the whole likely stretch.
+    fn border(&self, list: &[u32], values: &[f64]) -> (f64, f64, f64) {
         let counts = self.counts(list);
         let bits = self.bits(&counts);
         let mut totals: Vec<(usize, f64)> = Vec::new();
@@ -939,7 +1008,8 @@ impl Grower<'_> {
         let value = |k: usize| values[list[k] as usize];
         let Some(best) = (0..totals.len()).min_by(|&a, &b| totals[a].1.total_cmp(&totals[b].1))
         else {
-            return (value(0), value(list.len() - 1));
+            let (lo, hi) = (value(0), value(list.len() - 1));
+            return (lo, hi, lo + (hi - lo) / 2.0);
         };
         let within = |j: usize| totals[j].1 <= totals[best].1 + LIKELY_BITS;
         let first = (0..best)
@@ -951,11 +1021,27 @@ impl Grower<'_> {
             .take_while(|&j| within(j))
             .last()
             .unwrap_or(best);
-        (value(totals[first].0), value(totals[last].0 + 1))
+        let (lo, hi) = (value(totals[first].0), value(totals[last].0 + 1));
+        if !(self.options.events && self.options.by_value) {
+            return (lo, hi, lo + (hi - lo) / 2.0);
+        }
+        // The side where events are more frequent, judged at the best cut.
+        let share = |part: &[u32]| {
+            let c = self.counts(part);
+            let events: u32 = c.chunks(3).map(|r| r[0] + r[2]).sum();
+            f64::from(events) / part.len().max(1) as f64
+        };
+        let k = totals[best].0;
+        let gap = |k: usize| value(k) + (value(k + 1) - value(k)) / 2.0;
+        if share(&list[..=k]) >= share(&list[k + 1..]) {
+            (lo, hi, gap(totals[first].0))
+        } else {
+            (lo, hi, gap(totals[last].0))
+        }
     }
 
     /// The landmarks of a node's cuts on `var`: each in the middle of where the border between
-    /// its two neighbouring intervals is likely (see [`Grower::likely_border`]), with half that
+    /// its two neighbouring intervals is likely (see [`Grower::border`]), with half that
     /// stretch as its uncertainty.
     fn place_landmarks(&self, list: &[u32], var: usize, cuts: &[usize]) -> Vec<Landmark> {
         let values = &self.samples.context[var];
@@ -975,11 +1061,11 @@ impl Grower<'_> {
         for c in 0..cuts.len() {
             let start = if c == 0 { 0 } else { cuts[c - 1] + 1 };
             let end = cuts.get(c + 1).map_or(list.len(), |&next| next + 1);
-            let (lo, hi) = self.likely_border(&list[start..end], values);
+            let (lo, hi, at) = self.border(&list[start..end], values);
             marks.push(Landmark {
                 var,
-                value: lo + (hi - lo) / 2.0,
-                error: (hi - lo) / 2.0,
+                value: at,
+                error: (at - lo).max(hi - at),
             });
         }
         // Landmarks placed that way must still keep every interval's samples apart; where they

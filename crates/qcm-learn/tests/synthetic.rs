@@ -211,6 +211,50 @@ fn two_context_variables_close_a_box_around_a_rare_event() {
     );
 }
 
+/// A latch pressed with `x` in [0.4, 0.6], rarely (some 15 presses in 3000 samples): at 95% of them it is already on, where no
+/// press can change it. Split first on its own value (`events_by_value`), the samples that could
+/// show the press are told from those that could not, the press keeps its box on `x`, and each
+/// landmark, placed where the presses end, has an uncertainty that covers the true border.
+#[test]
+fn a_rare_latch_split_on_its_own_value_keeps_its_box() {
+    let schema = schema(
+        r#"(name: "latch", actions: [(name: "press", values: "0+")],
+            states: [(name: "x", min: 0.0, max: 1.0)],
+            discretes: [(name: "s")])"#,
+    );
+    let data = trace(&["press", "x", "s"], 3000, &mut Rng(5), |rng| {
+        let press = if rng.next() < 0.5 { 1.0 } else { 0.0 };
+        let x = rng.range(0.0, 1.0);
+        let on = rng.next() < 0.95;
+        let fires = !on && press > 0.0 && (0.4..=0.6).contains(&x);
+        let s = if on { 1.0 } else { 0.0 };
+        (
+            vec![press, x, s],
+            vec![press, x, if fires { 1.0 } else { s }],
+        )
+    });
+    let options = LearnOptions {
+        events_by_value: true,
+        ..LearnOptions::default()
+    };
+    let learned = learn(&schema, &data, &options).unwrap();
+    let d_s = relation(&learned, "d_s");
+    assert_eq!(contexts(d_s), ["s", "x"], "{d_s:#?}");
+    let mut marks: Vec<(f64, f64)> = d_s.landmarks.iter().map(|l| (l.value, l.error)).collect();
+    marks.sort_by(|a, b| a.0.total_cmp(&b.0));
+    assert_eq!(marks.len(), 2, "{marks:?}");
+    for ((value, error), truth) in marks.into_iter().zip([0.4, 0.6]) {
+        assert!(
+            (value - truth).abs() <= error + 1e-9 && error < 0.1,
+            "{value} +- {error} for {truth}"
+        );
+    }
+    let read = |x: f64, s: f64| output(&learned, "d_s", &[("x", x), ("s", s)], &[Sign::Plus]);
+    assert_eq!(read(0.5, 0.0).as_deref(), Some("+"));
+    assert_eq!(read(0.8, 0.0).as_deref(), Some("0"));
+    assert_eq!(read(0.5, 1.0).as_deref(), Some("0"));
+}
+
 #[test]
 fn two_context_variables_each_with_a_landmark() {
     // d_z follows u where x > 0.1; where x < 0.1 it follows u only while y > -0.2.

@@ -119,6 +119,8 @@ pub struct CurveOptions {
     /// [`Judging::StopAtCanonical`]: the layouts only for a model that completes the canonical
     /// scenario).
     pub judging: Judging,
+    /// How the models are learned at each checkpoint (default [`LearnOptions::default`]).
+    pub learn: LearnOptions,
 }
 
 impl CurveOptions {
@@ -129,12 +131,13 @@ impl CurveOptions {
             checkpoints: checkpoints.to_vec(),
             seeds: seeds.to_vec(),
             judging: Judging::default(),
+            learn: LearnOptions::default(),
         }
     }
 }
 
 /// The learning curve: for every policy and every seed, explores once up to the last
-/// checkpoint, then learns (with the default [`LearnOptions`]) from the first `steps` steps at
+/// checkpoint, then learns (with [`CurveOptions::learn`]) from the first `steps` steps at
 /// each checkpoint, and judges the learned model against the working definition on `set`
 /// (computed from the same scenario, see [`WorkingSet::standard`]), comparing it with the
 /// scenario's own model as it goes.
@@ -193,7 +196,7 @@ fn curve_run(
     let mut points = Vec::with_capacity(options.checkpoints.len());
     for &steps in &options.checkpoints {
         let trace = prefix(&exploration.trace, steps);
-        let learned = learn(&exploration.schema, &trace, &LearnOptions::default())
+        let learned = learn(&exploration.schema, &trace, &options.learn)
             .map_err(|e| ScenarioError::Learn(e.to_string()))?;
         let point = match Model::from_spec(&learned.spec) {
             Ok(model) => {
