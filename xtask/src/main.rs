@@ -77,8 +77,9 @@ enum Command {
         #[arg(long, default_value_t = 1)]
         window: usize,
         /// Split each event's regions first on the event's own value, with landmarks where the
-        /// events end (see README, "The learning curve over seeds").
-        #[arg(long)]
+        /// events end (`false`: in one tree with the rest, landmarks midway; see README, "The
+        /// learning curve over seeds").
+        #[arg(long, default_value_t = true, action = clap::ArgAction::Set, value_name = "BOOL")]
         events_by_value: bool,
     },
     /// For each policy and seed, explore, learn at checkpoints, and judge each learned model:
@@ -125,8 +126,8 @@ enum Command {
         /// this file.
         #[arg(long, value_name = "FILE")]
         svg: Option<PathBuf>,
-        /// Learn with `learn --events-by-value`.
-        #[arg(long)]
+        /// As `learn --events-by-value`.
+        #[arg(long, default_value_t = true, action = clap::ArgAction::Set, value_name = "BOOL")]
         events_by_value: bool,
     },
     /// Run a scenario on many random layouts and print the success rate per class of layout and

@@ -26,7 +26,9 @@
 //! The first aim that has a goal is pursued, except that one time in four another one is, so
 //! that no aim starves. A goal that stops coming nearer is set aside for a while (one the model
 //! has no plan for, until the next relearning), one reached rests for a while. A rare event
-//! ends the quest and relearns at once; enough surprises bring the next relearning forward.
+//! ends the quest and calls for relearning, and so do enough surprises; a relearning waits only
+//! until the trace has grown by a sixteenth since the last, which keeps the cost of relearning
+//! from scratch linear in the trace's length.
 //!
 //! It reads nothing but the world's observed values and its own model (the variables' kinds,
 //! declared ranges and bearings, its learned relations): no simulator internals, no ground
@@ -46,6 +48,10 @@ use crate::explore::{Babble, Chooser};
 
 /// Steps between two relearnings (fewer after surprises and rare events).
 const RELEARN_EVERY: usize = 400;
+/// A relearning waits until the trace has grown by at least this fraction (one part in this
+/// many) since the last: with 24,000 steps of the robot's world, 2.5 times less time than
+/// relearning whenever called for, with as many presses and grips (seeds 1 to 6).
+const RELEARN_GROWTH: usize = 16;
 /// Surprises that bring relearning forward.
 const SURPRISES_TO_RELEARN: u32 = 25;
 /// Steps given to reach one goal before it is set aside.
@@ -1047,9 +1053,13 @@ impl Chooser for Curious {
     ) -> Vec<Option<Sign>> {
         self.episode_step += 1;
         self.check_step(sensed, trace);
-        let due = trace.n_rows() >= self.learned_at + RELEARN_EVERY
-            || self.surprises >= SURPRISES_TO_RELEARN
-            || self.relearn_now;
+        // Whatever calls for it, a relearning waits until the trace has grown by a share since
+        // the last: each learns from scratch, so relearning costs the trace's length times the
+        // number of relearnings, and waiting for a share keeps that linear in the length.
+        let since = trace.n_rows().saturating_sub(self.learned_at);
+        let due =
+            (since >= RELEARN_EVERY || self.surprises >= SURPRISES_TO_RELEARN || self.relearn_now)
+                && since >= trace.n_rows() / RELEARN_GROWTH;
         if due && trace.n_rows() > 100 {
             self.relearn(trace);
         }

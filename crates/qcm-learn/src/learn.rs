@@ -37,10 +37,10 @@ pub struct LearnOptions {
     /// Deepest context split (default 8).
     pub max_depth: usize,
     /// Whether an event's regions are first split on the event's own value, with each
-    /// landmark where the events end rather than midway (default `false`; see
-    /// [`crate::tree::TreeOptions::by_value`]). On the robot's guided tour (20 seeds) it gives
-    /// models that complete far more layouts from 24,000 steps, and fewer from 48,000, where
-    /// it lets more cuts on proxies pay.
+    /// landmark where the events end rather than midway (default `true`; see
+    /// [`crate::tree::TreeOptions::by_value`]). On the robot's guided tour (20 seeds), its
+    /// models complete 2.6 times as many layouts from 24,000 steps as without it, and as many
+    /// from 48,000 (README, "The learning curve over seeds").
     pub events_by_value: bool,
     /// Values of a continuous variable closer than this (in its units) are one value: no
     /// operating region is narrower (default 1e-6, the precision landmarks are written with).
@@ -57,7 +57,7 @@ impl Default for LearnOptions {
             window: 1,
             max_depth: 8,
             resolution: 1e-6,
-            events_by_value: false,
+            events_by_value: true,
         }
     }
 }
@@ -206,6 +206,34 @@ fn exit_rate(data: &Samples, j: usize, signs: SignSet) -> f64 {
     }
 }
 
+/// Whether sample `i` lies in a leaf's bounds (both ends included).
+fn in_leaf(data: &Samples, leaf: &Leaf, i: usize) -> bool {
+    leaf.bounds.iter().all(|(j, bound)| {
+        let x = data.context[*j][i];
+        match bound {
+            Bound::Range(min, max) => *min <= x && x <= *max,
+            Bound::Signs(signs) => signs.contains(Sign::of(x)),
+        }
+    })
+}
+
+/// The range of each of `vars` over a leaf's samples where the event (a change of the discrete
+/// `target`) happened; none when it never happened there.
+fn happened(data: &Samples, target: usize, leaf: &Leaf, vars: &[usize]) -> Vec<(usize, f64, f64)> {
+    let mut ranges: Vec<(usize, f64, f64)> = vars
+        .iter()
+        .map(|&j| (j, f64::INFINITY, f64::NEG_INFINITY))
+        .collect();
+    for i in (0..data.len()).filter(|&i| data.change[target][i] != 1 && in_leaf(data, leaf, i)) {
+        for (j, min, max) in &mut ranges {
+            let x = data.context[*j][i];
+            (*min, *max) = (min.min(x), max.max(x));
+        }
+    }
+    ranges.retain(|(_, min, max)| min <= max);
+    ranges
+}
+
 /// The typical rate of each row of a leaf that gives one non-zero sign: the median magnitude per
 /// second of the changes with that sign among the leaf's samples in the row, and the median
 /// absolute deviation from it as the spread.
@@ -228,14 +256,7 @@ fn rates(
         return BTreeMap::new();
     }
     for i in 0..data.len() {
-        let inside = leaf.bounds.iter().all(|(j, bound)| {
-            let x = data.context[*j][i];
-            match bound {
-                Bound::Range(min, max) => *min <= x && x <= *max,
-                Bound::Signs(signs) => signs.contains(Sign::of(x)),
-            }
-        });
-        if !inside || data.jump[target][i] {
+        if !in_leaf(data, leaf, i) || data.jump[target][i] {
             continue;
         }
         let signs = data.tuple_signs(data.tuple[i]);
@@ -418,11 +439,37 @@ fn relation(
         } else {
             BTreeMap::new()
         };
+        // Where an event happened, on the same variables and the bearings they declare.
+        let happened = if events {
+            let mut vars: Vec<usize> = Vec::new();
+            for l in &tree.landmarks {
+                let id = data.observed[l.var];
+                if model.var(id).kind == VarKind::Discrete {
+                    continue;
+                }
+                let bearing = model
+                    .var(id)
+                    .bearing
+                    .and_then(|b| data.observed.iter().position(|o| *o == b));
+                for j in std::iter::once(l.var).chain(bearing) {
+                    if !vars.contains(&j) {
+                        vars.push(j);
+                    }
+                }
+            }
+            happened(data, target, leaf, &vars)
+                .into_iter()
+                .map(|(j, min, max)| (name(j), (round6(min), round6(max))))
+                .collect()
+        } else {
+            BTreeMap::new()
+        };
         regions.push(RegionSpec {
             when,
             table: TableSpec(table),
             evidence,
             seen,
+            happened,
             rates,
         });
     }

@@ -101,6 +101,9 @@ pub struct Region {
     /// Where samples were seen in the region, per continuous variable (learned models; empty
     /// for a hand-written one, whose regions hold everywhere they say).
     pub seen: Vec<(VarId, Interval)>,
+    /// For a learned event: where it happened in the region, per continuous variable (see
+    /// [`crate::spec::RegionSpec::happened`]); empty when not declared.
+    pub happened: Vec<(VarId, Interval)>,
     /// The typical rate of the target's change under each row that declares one.
     pub rates: Vec<(Vec<Sign>, Rate)>,
     /// For a learned model: how many samples agree with each row that declares its evidence

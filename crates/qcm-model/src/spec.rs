@@ -200,6 +200,14 @@ pub struct RegionSpec {
     /// the domain's end); a planner can tell where its table was seen from where it is guessed.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub seen: BTreeMap<String, (f64, f64)>,
+    /// For a learned event (a discrete variable's change): the range of continuous variables
+    /// over the samples where the event happened in the region, `(min, max)`: the region's
+    /// context variables and the bearings they declare. A region is where the data cannot tell
+    /// the event's absence from its presence; this is where it was seen to happen, which a
+    /// planner can aim for (a press seen only with the button straight ahead, although too few
+    /// presses were seen to bound the bearing by a landmark).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub happened: BTreeMap<String, (f64, f64)>,
     /// How fast the target changes under each row, keyed like the table: a typical magnitude
     /// per second with its spread (written by hand, or learned as the median of |change| per
     /// second). A row's sign says which way the target moves; its rate says how fast, so that a

@@ -1,7 +1,7 @@
 //! The reach rule (the principled answer to the orbit problem) and the paper's anti-orbit rule:
 //! face a distance's bearing before approaching it, and what rates say about a row's effects.
 
-use qcm_algebra::{Condition, Sign, SignSet};
+use qcm_algebra::{Condition, Interval, Sign, SignSet};
 use qcm_model::{RegionIdx, Relation, VarId, wrap_deg};
 
 use crate::goal::{Subgoal, Target};
@@ -165,7 +165,8 @@ impl<'m> Planner<'m> {
     }
 
     /// The largest bearing, in degrees, at which the region that `via` enters holds, when it
-    /// bounds `bearing` by a range around 0.
+    /// bounds `bearing` by a range around 0, or at which a learned event was seen to happen
+    /// there ([`qcm_model::Region::happened`]), whichever is narrower.
     pub(crate) fn arrival_bearing(&self, via: Via, bearing: VarId) -> Option<f64> {
         let (Via::Context { relation, region }
         | Via::Ahead {
@@ -175,12 +176,27 @@ impl<'m> Planner<'m> {
             return None;
         };
         let region = self.model.relation(relation).region(region)?;
-        region.when.conditions.iter().find_map(|(k, c)| match c {
-            Condition::InRange(range) if *k == bearing && range.contains(0.0) => {
-                Some(range.min().abs().min(range.max().abs()).min(90.0))
-            }
-            _ => None,
-        })
+        let narrowest = |range: &Interval| range.min().abs().min(range.max().abs()).min(90.0);
+        // Where a learned event was seen to happen bounds the bearing too: a region often
+        // leaves it unbounded where too few events were seen to place a landmark on it.
+        region
+            .when
+            .conditions
+            .iter()
+            .filter_map(|(k, c)| match c {
+                Condition::InRange(range) if *k == bearing => Some(*range),
+                _ => None,
+            })
+            .chain(
+                region
+                    .happened
+                    .iter()
+                    .filter(|(k, _)| *k == bearing)
+                    .map(|(_, range)| *range),
+            )
+            .filter(|range| range.contains(0.0))
+            .map(|range| narrowest(&range))
+            .reduce(f64::min)
     }
 
     /// The state once `bearing` has been turned to 0 by the fastest row that turns it, predicted

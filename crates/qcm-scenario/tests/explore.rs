@@ -59,7 +59,8 @@ fn every_policy_yields_a_trace_the_learner_turns_into_a_valid_model() {
 
 /// What the guided tour teaches, checked on the learned model's structure: every motion relation
 /// has the bumper as a context (the world blocks), the grip hangs on where the object is (its
-/// distance and bearing), the press on where the button is; and the model is the one committed as
+/// distance and bearing), the press on the button's distance, with the button ahead where it
+/// happened; and the model is the one committed as
 /// `models/learned_guided.ron`, whose run of the canonical task `scenarios/learned_pick_and_place.ron`
 /// snapshots. Whether a learned model is *working* is the learning curve's question (issue 8:
 /// `cargo xtask learning-curve`; this seed's completes 78% of the layouts, short of 95%); the
@@ -115,9 +116,33 @@ fn the_guided_tour_teaches_blocking_the_grip_and_the_press() {
             contexts(target)
         );
     }
+    // The press hangs on the button's distance; its bearing is where the presses happened
+    // (`happened`): at 48,000 steps too few presses were seen for a landmark on it to pay.
+    let press = learned
+        .spec
+        .relations
+        .iter()
+        .find(|r| r.target == "d_red_pressed")
+        .expect("the press is learned");
+    let pressing: Vec<_> = press
+        .regions
+        .iter()
+        .filter(|r| r.table.0.iter().any(|(_, out)| out == "+"))
+        .collect();
+    assert!(!pressing.is_empty(), "{press:#?}");
+    for region in pressing {
+        let (min, max) = *region
+            .happened
+            .get("or_red")
+            .unwrap_or_else(|| panic!("no bearing where it pressed: {region:#?}"));
+        assert!(
+            (-20.0..=0.0).contains(&min) && (0.0..=20.0).contains(&max),
+            "pressed at bearings {min}..{max}"
+        );
+    }
     for (event, near) in [
-        ("d_holding", ["dist_obj", "or_obj"]),
-        ("d_red_pressed", ["dist_red", "or_red"]),
+        ("d_holding", &["dist_obj", "or_obj"][..]),
+        ("d_red_pressed", &["dist_red"][..]),
     ] {
         let found = contexts(event);
         assert!(

@@ -219,6 +219,7 @@ fn relation_instance(r: &RelationSpec, sub: &impl Fn(&str) -> String) -> Relatio
                 table: reg.table.clone(),
                 evidence: reg.evidence.clone(),
                 seen: reg.seen.iter().map(|(k, v)| (sub(k), *v)).collect(),
+                happened: reg.happened.iter().map(|(k, v)| (sub(k), *v)).collect(),
                 rates: reg.rates.clone(),
             })
             .collect(),

@@ -129,8 +129,12 @@ impl Builder {
     ) -> Option<Region> {
         let name = &r.item.target;
         let conditions = self.conditions(r, idx, reg);
-        let seen = self.seen(reg, name, |var| {
+        let seen = self.ranges(&reg.seen, "seen in", name, |var| {
             r.site.with(Detail::RegionKey(idx, "seen", var.to_owned()))
+        });
+        let happened = self.ranges(&reg.happened, "where an event happened in", name, |var| {
+            r.site
+                .with(Detail::RegionKey(idx, "happened", var.to_owned()))
         });
         let parents = parents?;
         let table = self.table(&reg.table, parents, name, |row| {
@@ -156,6 +160,7 @@ impl Builder {
             when: OperatingRegion { conditions },
             table,
             seen,
+            happened,
             rates,
             evidence,
         })
@@ -219,20 +224,22 @@ impl Builder {
         conditions
     }
 
-    /// The ranges the samples of a region covered, each on a known variable and valid;
-    /// `site_of(var)` is where the range of `var` is written.
-    fn seen(
+    /// The ranges of a region's map field (`seen`, `happened`: where its samples or its events
+    /// were), each on a known variable and valid; `what` says how the field uses a variable, in
+    /// the error for one unknown; `site_of(var)` is where the range of `var` is written.
+    fn ranges(
         &mut self,
-        reg: &RegionSpec,
+        ranges: &BTreeMap<String, (f64, f64)>,
+        what: &str,
         relation: &str,
         site_of: impl Fn(&str) -> Site,
     ) -> Vec<(VarId, Interval)> {
         let mut seen = Vec::new();
-        for (var, (min, max)) in &reg.seen {
+        for (var, (min, max)) in ranges {
             let site = site_of(var);
             let Some(id) = self.lookup(
                 var,
-                format!("a variable seen in a region of {relation}"),
+                format!("a variable {what} a region of {relation}"),
                 site.clone(),
             ) else {
                 continue;
