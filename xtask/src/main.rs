@@ -52,6 +52,10 @@ enum Command {
         /// The trace to write; the schema goes beside it as NAME.schema.ron.
         #[arg(long, value_name = "FILE")]
         out: PathBuf,
+        /// The robot's world: start every episode in a random layout (the sweep's generator)
+        /// instead of the scenario's, with the robot and the object moved.
+        #[arg(long)]
+        random_layouts: bool,
     },
     /// Learn a model from a trace and write it in the format the planner reads.
     Learn {
@@ -129,6 +133,9 @@ enum Command {
         /// As `learn --events-by-value`.
         #[arg(long, default_value_t = true, action = clap::ArgAction::Set, value_name = "BOOL")]
         events_by_value: bool,
+        /// As `explore --random-layouts`.
+        #[arg(long)]
+        random_layouts: bool,
     },
     /// Run a scenario on many random layouts and print the success rate per class of layout and
     /// the steps against the wall-aware lower bound.
@@ -196,7 +203,14 @@ fn main() -> ExitCode {
             policy,
             seed,
             out,
-        } => done(explore(&scenario, steps, policy, seed, &out)),
+            random_layouts,
+        } => done(explore(
+            &scenario,
+            steps,
+            policy,
+            (seed, random_layouts),
+            &out,
+        )),
         Command::Learn {
             trace,
             schema,
@@ -226,9 +240,11 @@ fn main() -> ExitCode {
             runs,
             svg,
             events_by_value,
+            random_layouts,
         } => {
             let mut options =
                 qcm_scenario::CurveOptions::new(&policies, &checkpoints, &seed_list(&seeds));
+            options.random_layouts = random_layouts;
             if all_layouts {
                 options.judging = qcm_scenario::Judging::Full;
             }
@@ -293,7 +309,7 @@ fn explore(
     path: &Path,
     steps: u64,
     policy: qcm_scenario::Policy,
-    seed: u64,
+    (seed, random_layouts): (u64, bool),
     out: &Path,
 ) -> Result<(), BadInput> {
     let scenario = qcm_scenario::Scenario::load(path).map_err(|e| BadInput(e.into()))?;
@@ -310,6 +326,7 @@ fn explore(
     bar.set_message(format!("exploring ({policy:?})"));
     let mut options = qcm_scenario::ExploreOptions::new(steps, policy);
     options.seed = seed;
+    options.random_layouts = random_layouts;
     let exploration = qcm_scenario::explore(&scenario, &options, &mut |n| bar.set_position(n))
         .map_err(|e| BadInput(e.into()))?;
     bar.finish_and_clear();

@@ -121,6 +121,9 @@ pub struct CurveOptions {
     pub judging: Judging,
     /// How the models are learned at each checkpoint (default [`LearnOptions::default`]).
     pub learn: LearnOptions,
+    /// Explore the robot's world in random layouts ([`ExploreOptions::random_layouts`],
+    /// default `false`).
+    pub random_layouts: bool,
 }
 
 impl CurveOptions {
@@ -132,6 +135,7 @@ impl CurveOptions {
             seeds: seeds.to_vec(),
             judging: Judging::default(),
             learn: LearnOptions::default(),
+            random_layouts: false,
         }
     }
 }
@@ -192,6 +196,7 @@ fn curve_run(
     let last = options.checkpoints.iter().copied().max().unwrap_or(0);
     let mut explore_options = ExploreOptions::new(last, policy);
     explore_options.seed = seed;
+    explore_options.random_layouts = options.random_layouts;
     let exploration = explore(scenario, &explore_options, &mut |_| {})?;
     let mut points = Vec::with_capacity(options.checkpoints.len());
     for &steps in &options.checkpoints {

@@ -66,6 +66,13 @@ pub struct ExploreOptions {
     pub seed: u64,
     /// Steps per episode before the world is reset (default 2400, 40 s: about one guided tour).
     pub episode_steps: u64,
+    /// The robot's world only: start every episode in a random layout (the sweep's generator,
+    /// [`crate::random_layout`], from the exploration's own random stream), rather than in the
+    /// scenario's layout with the robot and the object moved (default `false`). With the button
+    /// and the green location always in one place, whatever stands in a fixed relation to
+    /// them at a press or a grip (the green location's bearing when facing the button) is as
+    /// good a context as the button's own bearing, and fails on every other layout.
+    pub random_layouts: bool,
 }
 
 impl ExploreOptions {
@@ -76,6 +83,7 @@ impl ExploreOptions {
             policy,
             seed: 1,
             episode_steps: 2400,
+            random_layouts: false,
         }
     }
 }
@@ -150,7 +158,7 @@ fn explore_robot_generically(
     };
     explore_elsewhere(scenario, "layout", first, options, progress, |rng| {
         Ok(crate::robot::RobotWorld {
-            world: random_start(scenario, rng)?,
+            world: random_start(scenario, options.random_layouts, rng)?,
             action: action.clone(),
         })
     })
@@ -290,7 +298,7 @@ pub(crate) fn record(
     let mut rng = ChaCha8Rng::seed_from_u64(options.seed);
     let mut done = 0u64;
     while done < options.steps {
-        let mut world = random_start(scenario, &mut rng)?;
+        let mut world = random_start(scenario, options.random_layouts, &mut rng)?;
         chooser.reset(&mut rng);
         trace.start_episode();
         let episode_steps = options.episode_steps.min(options.steps - done);
@@ -324,9 +332,24 @@ pub(crate) fn record(
 }
 
 /// The scenario's world with the robot at a random pose that the world accepts.
-fn random_start(scenario: &Scenario, rng: &mut ChaCha8Rng) -> Result<World, ScenarioError> {
+fn random_start(
+    scenario: &Scenario,
+    random_layouts: bool,
+    rng: &mut ChaCha8Rng,
+) -> Result<World, ScenarioError> {
     let spec = &scenario.file.spec;
     let params = spec.world;
+    if random_layouts {
+        // A layout of its own seed, drawn from the exploration's stream: never one of the
+        // working set's but by a chance of one in 2^64.
+        let seed: u64 = rng.random();
+        let world = crate::layouts::random_layout(&params, seed, 0)
+            .ok()
+            .and_then(|layout| World::new(params, layout).ok());
+        if let Some(world) = world {
+            return Ok(world);
+        }
+    }
     let margin = params.robot_radius_m + 0.05;
     let mut last_error = None;
     for _ in 0..200 {

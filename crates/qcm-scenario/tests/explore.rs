@@ -187,3 +187,50 @@ fn the_curious_explorer_presses_the_button_and_grips_the_object_on_its_own() {
         "{presses} presses, {grips} grips"
     );
 }
+
+/// `random_layouts` moves the furniture between episodes (issue 8: with the button and the
+/// green location always in one place, a fixed relation to them is as good a context as the
+/// cause). The distance between the button and the green location, read back from each
+/// episode's first row (two distances and two bearings from the robot), is the scenario's in
+/// every episode by default, and differs from episode to episode with random layouts.
+#[test]
+fn random_layouts_move_the_button_and_the_green_location_between_episodes() {
+    let scenario = scenario();
+    let apart = |random_layouts: bool| -> Vec<f64> {
+        let mut options = ExploreOptions::new(1200, Policy::Babble);
+        options.episode_steps = 200;
+        options.random_layouts = random_layouts;
+        let trace = explore(&scenario, &options, &mut |_| {})
+            .expect("explores")
+            .trace;
+        let col = |name: &str| trace.column(name).expect("column");
+        let (dr, orr, dg, og) = (
+            col("dist_red"),
+            col("or_red"),
+            col("dist_green"),
+            col("or_green"),
+        );
+        trace
+            .episodes
+            .iter()
+            .map(|rows| {
+                let row = &rows[0];
+                let angle = (row[orr] - row[og]).to_radians();
+                (row[dr].powi(2) + row[dg].powi(2) - 2.0 * row[dr] * row[dg] * angle.cos()).sqrt()
+            })
+            .collect()
+    };
+    let layout = scenario.file.spec.layout;
+    let expected = layout.button.distance(layout.green);
+    let fixed = apart(false);
+    assert_eq!(fixed.len(), 6);
+    assert!(
+        fixed.iter().all(|d| (d - expected).abs() < 1e-6),
+        "{fixed:?}"
+    );
+    let moved = apart(true);
+    assert_eq!(moved.len(), 6);
+    let spread = moved.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
+        - moved.iter().cloned().fold(f64::INFINITY, f64::min);
+    assert!(spread > 0.2, "{moved:?}");
+}
