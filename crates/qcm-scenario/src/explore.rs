@@ -425,6 +425,9 @@ enum Leg {
     Approach(&'static str, f64, u32),
     /// Random babbling for some steps.
     Babble(u32),
+    /// Turn this way while the bumper is pressed (at most some steps): getting clear of what
+    /// blocks an approach.
+    Free(Sign, u32),
 }
 
 /// The scripted tour.
@@ -433,6 +436,10 @@ pub(crate) struct Guided {
     legs: VecDeque<Leg>,
     babble: Babble,
     steps_in_leg: u32,
+    /// The way the tour turns to get clear of what blocks it, this episode.
+    free_turn: Option<Sign>,
+    /// Detours taken round what blocked an approach, this episode.
+    detours: u32,
 }
 
 impl Chooser for Guided {
@@ -442,6 +449,8 @@ impl Chooser for Guided {
         } else {
             Sign::Plus
         };
+        self.free_turn = Some(turn);
+        self.detours = 0;
         let off = |rng: &mut ChaCha8Rng| {
             rng.random_range(12.0..35.0) * if rng.random_bool(0.5) { 1.0 } else { -1.0 }
         };
@@ -504,8 +513,28 @@ impl Chooser for Guided {
                 Leg::Approach(e, reach, n) => {
                     let held = value("holding") > 0.5;
                     let needs_object = e == "obj_green" && !held;
-                    (value(&format!("dist_{e}")) > reach && self.steps_in_leg < n && !needs_object)
-                        .then_some(Sign::Zero)
+                    let going = value(&format!("dist_{e}")) > reach
+                        && self.steps_in_leg < n
+                        && !needs_object;
+                    // Blocked on the way (by the standing wall, say): turn clear, drive on a
+                    // little, face the target again and go on approaching; a few times at most.
+                    // Carrying the object to the wall is the lesson of that leg, so it stops.
+                    if going && value("bumper") > 0.5 && e != "obj_green" && self.detours < 6 {
+                        self.detours += 1;
+                        for leg in [
+                            Leg::Face(e),
+                            Leg::Hold(Sign::Zero, 40),
+                            Leg::Free(self.free_turn.unwrap_or(Sign::Plus), 200),
+                        ] {
+                            self.legs.push_front(leg);
+                        }
+                        self.steps_in_leg = 0;
+                        continue;
+                    }
+                    going.then_some(Sign::Zero)
+                }
+                Leg::Free(sign, n) => {
+                    (value("bumper") > 0.5 && self.steps_in_leg < n).then_some(sign)
                 }
             };
             match sign {

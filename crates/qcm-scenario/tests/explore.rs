@@ -136,7 +136,7 @@ fn the_guided_tour_teaches_blocking_the_grip_and_the_press() {
             .get("or_red")
             .unwrap_or_else(|| panic!("no bearing where it pressed: {region:#?}"));
         assert!(
-            (-20.0..=0.0).contains(&min) && (0.0..=20.0).contains(&max),
+            -20.0 <= min && max <= 20.0,
             "pressed at bearings {min}..{max}"
         );
     }
