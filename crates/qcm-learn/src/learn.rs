@@ -234,6 +234,56 @@ fn happened(data: &Samples, target: usize, leaf: &Leaf, vars: &[usize]) -> Vec<(
     ranges
 }
 
+/// For an event, how often per second it happens under each row of a leaf that reads as one
+/// event (one non-zero sign): the row's events over the time its samples span (the convention
+/// of a hand-written model's event rates), with the rate's standard error (the rate over the
+/// square root of the number of events) as its spread. Turning away from a wall may free the
+/// bumper within a second where turning toward it takes several; both rows read "frees it".
+fn event_rates(
+    data: &Samples,
+    target: usize,
+    leaf: &Leaf,
+    kept: &[usize],
+    table: &[(String, String)],
+) -> BTreeMap<String, RateSpec> {
+    let wanted: BTreeMap<&str, u8> = table
+        .iter()
+        .filter_map(|(row, out)| {
+            let sign = out.parse::<SignSet>().ok()?.single()?;
+            (sign != Sign::Zero).then_some((row.as_str(), (sign.value() + 1) as u8))
+        })
+        .collect();
+    // Per row: (samples, events, the sum of the event's rate, which is 1 / step at a step
+    // with it).
+    let mut by_row: BTreeMap<String, (u32, u32, f64)> = BTreeMap::new();
+    for i in (0..data.len()).filter(|&i| in_leaf(data, leaf, i)) {
+        let signs = data.tuple_signs(data.tuple[i]);
+        let key: Vec<Sign> = kept.iter().map(|a| signs[*a]).collect();
+        let row = Sign::format_row(&key);
+        let Some(&sign) = wanted.get(row.as_str()) else {
+            continue;
+        };
+        let entry = by_row.entry(row).or_default();
+        entry.0 += 1;
+        if data.change[target][i] == sign {
+            entry.1 += 1;
+            entry.2 += f64::from(data.rate[target][i]);
+        }
+    }
+    by_row
+        .into_iter()
+        .filter(|(_, (_, events, _))| *events > 0)
+        .map(|(row, (n, events, sum))| {
+            let per_s = sum / f64::from(n);
+            let spec = RateSpec {
+                per_s: round6(per_s),
+                spread: round6(per_s / f64::from(events).sqrt()),
+            };
+            (row, spec)
+        })
+        .collect()
+}
+
 /// The typical rate of each row of a leaf that gives one non-zero sign: the median magnitude per
 /// second of the changes with that sign among the leaf's samples in the row, and the median
 /// absolute deviation from it as the spread.
@@ -434,10 +484,10 @@ fn relation(
             })
             .map(|(j, min, max)| (name(*j), (round6(*min), round6(*max))))
             .collect();
-        let rates = if model.var(data.observed[target]).kind == VarKind::State {
-            rates(data, target, leaf, &kept, &table)
-        } else {
-            BTreeMap::new()
+        let rates = match model.var(data.observed[target]).kind {
+            VarKind::State => rates(data, target, leaf, &kept, &table),
+            VarKind::Discrete => event_rates(data, target, leaf, &kept, &table),
+            _ => BTreeMap::new(),
         };
         // Where an event happened, on the same variables and the bearings they declare.
         let happened = if events {

@@ -251,6 +251,16 @@ fn a_rare_latch_split_on_its_own_value_keeps_its_box() {
     }
     let read = |x: f64, s: f64| output(&learned, "d_s", &[("x", x), ("s", s)], &[Sign::Plus]);
     assert_eq!(read(0.5, 0.0).as_deref(), Some("+"));
+    // Every press there latches it: one event per row of the trace (no `time_s` column, so
+    // rates are per row), within the box the landmarks draw.
+    let pressing: Vec<_> = d_s
+        .regions
+        .iter()
+        .filter(|r| r.table.0.iter().any(|(_, out)| out == "+"))
+        .collect();
+    assert_eq!(pressing.len(), 1, "{d_s:#?}");
+    let rate = pressing[0].rates["+"];
+    assert!(rate.per_s > 0.9 && rate.spread > 0.0, "{rate:?}");
     assert_eq!(read(0.8, 0.0).as_deref(), Some("0"));
     assert_eq!(read(0.5, 1.0).as_deref(), Some("0"));
 }
