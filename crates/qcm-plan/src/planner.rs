@@ -11,6 +11,11 @@ use crate::goal::{Goal, Subgoal, Target, remaining};
 use crate::plan::{Link, Plan, PlanOptions, Proposal, Reason, State, Via, Walk};
 use crate::replan::{Guard, pairwise, reached};
 
+/// A row of an event with fewer than the best-backed row's agreeing samples over this is ordered
+/// after it by the evidence; rows backed alike are ordered by how fast they bring the event
+/// about.
+const EVIDENCE_RATIO: f64 = 4.0;
+
 /// The reverse-graph planner over one model.
 ///
 /// ```
@@ -420,12 +425,25 @@ impl<'m> Planner<'m> {
                         .unwrap_or(0.0)
                 })
                 .collect();
+            // For an event the evidence goes before the room only where it is clear: rows with
+            // less than a fourth of the best-backed row's agreeing samples come last. Among rows
+            // the data back alike, the faster (a learned event's rate: how often it happens
+            // under the row) goes first, as for a flow.
+            let best_backed = backing.iter().copied().fold(0.0, f64::max);
+            let thin: Vec<bool> = backing
+                .iter()
+                .map(|b| b * EVIDENCE_RATIO < best_backed)
+                .collect();
             let mut order: Vec<usize> = (0..rows.len()).collect();
             order.sort_by(|a, b| {
                 let backed = backing[*b].total_cmp(&backing[*a]);
                 disturbs[*a]
                     .cmp(&disturbs[*b])
-                    .then(if event { backed } else { Ordering::Equal })
+                    .then(if event {
+                        thin[*a].cmp(&thin[*b])
+                    } else {
+                        Ordering::Equal
+                    })
                     .then(swing[*a].total_cmp(&swing[*b]))
                     .then(room[*b].total_cmp(&room[*a]))
                     .then(backed)
