@@ -227,6 +227,7 @@ fn relation(
             when,
             table: table(u, &parent_signs)?,
             rates: rates(u, &parent_signs)?,
+            happened: happened(u, observed)?,
             ..Default::default()
         });
     }
@@ -312,6 +313,24 @@ fn rates(
         }
     }
     Ok(rates)
+}
+
+/// Now and then, where a learned event happened: a range of bearings, for the reach rule.
+fn happened(
+    u: &mut Unstructured,
+    observed: &[Var],
+) -> Result<std::collections::BTreeMap<String, (f64, f64)>> {
+    let mut happened = std::collections::BTreeMap::new();
+    for var in observed {
+        if matches!(var.range, Some((min, max, _)) if min == -180.0 && max == 180.0)
+            && u.ratio(1, 3)?
+        {
+            let lo = -10.0 * f64::from(u.int_in_range(0u8..=18)?);
+            let hi = 10.0 * f64::from(u.int_in_range(0u8..=18)?);
+            happened.insert(var.name.clone(), (lo, hi));
+        }
+    }
+    Ok(happened)
 }
 
 /// Every row over parents with these signs.
