@@ -234,6 +234,25 @@ fn happened(data: &Samples, target: usize, leaf: &Leaf, vars: &[usize]) -> Vec<(
     ranges
 }
 
+/// The rows of a table that read one non-zero sign, each with that sign as a change label
+/// (`0` for `-`, `2` for `+`, as [`Samples::change`] holds it).
+fn moving_rows(table: &[(String, String)]) -> BTreeMap<&str, u8> {
+    table
+        .iter()
+        .filter_map(|(row, out)| {
+            let sign = out.parse::<SignSet>().ok()?.single()?;
+            (sign != Sign::Zero).then_some((row.as_str(), (sign.value() + 1) as u8))
+        })
+        .collect()
+}
+
+/// The row (over the `kept` parents) that sample `i`'s actions take, as a table writes it.
+fn row_of(data: &Samples, kept: &[usize], i: usize) -> String {
+    let signs = data.tuple_signs(data.tuple[i]);
+    let key: Vec<Sign> = kept.iter().map(|a| signs[*a]).collect();
+    Sign::format_row(&key)
+}
+
 /// For an event, how often per second it happens under each row of a leaf that reads as one
 /// event (one non-zero sign): the row's events over the time its samples span (the convention
 /// of a hand-written model's event rates), with the rate's standard error (the rate over the
@@ -246,20 +265,12 @@ fn event_rates(
     kept: &[usize],
     table: &[(String, String)],
 ) -> BTreeMap<String, RateSpec> {
-    let wanted: BTreeMap<&str, u8> = table
-        .iter()
-        .filter_map(|(row, out)| {
-            let sign = out.parse::<SignSet>().ok()?.single()?;
-            (sign != Sign::Zero).then_some((row.as_str(), (sign.value() + 1) as u8))
-        })
-        .collect();
+    let wanted = moving_rows(table);
     // Per row: (samples, events, the sum of the event's rate, which is 1 / step at a step
     // with it).
     let mut by_row: BTreeMap<String, (u32, u32, f64)> = BTreeMap::new();
     for i in (0..data.len()).filter(|&i| in_leaf(data, leaf, i)) {
-        let signs = data.tuple_signs(data.tuple[i]);
-        let key: Vec<Sign> = kept.iter().map(|a| signs[*a]).collect();
-        let row = Sign::format_row(&key);
+        let row = row_of(data, kept, i);
         let Some(&sign) = wanted.get(row.as_str()) else {
             continue;
         };
@@ -295,13 +306,7 @@ fn rates(
     table: &[(String, String)],
 ) -> BTreeMap<String, RateSpec> {
     let mut by_row: BTreeMap<String, Vec<f32>> = BTreeMap::new();
-    let wanted: BTreeMap<&str, u8> = table
-        .iter()
-        .filter_map(|(row, out)| {
-            let sign = out.parse::<SignSet>().ok()?.single()?;
-            (sign != Sign::Zero).then_some((row.as_str(), (sign.value() + 1) as u8))
-        })
-        .collect();
+    let wanted = moving_rows(table);
     if wanted.is_empty() {
         return BTreeMap::new();
     }
@@ -309,9 +314,7 @@ fn rates(
         if !in_leaf(data, leaf, i) || data.jump[target][i] {
             continue;
         }
-        let signs = data.tuple_signs(data.tuple[i]);
-        let key: Vec<Sign> = kept.iter().map(|a| signs[*a]).collect();
-        let row = Sign::format_row(&key);
+        let row = row_of(data, kept, i);
         if wanted.get(row.as_str()) == Some(&data.change[target][i]) {
             by_row.entry(row).or_default().push(data.rate[target][i]);
         }

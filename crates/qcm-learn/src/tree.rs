@@ -454,20 +454,7 @@ impl Grower<'_> {
         };
         let var = self.contexts[split.axis];
         let marks = if forced {
-            let values = &self.samples.context[var];
-            let list = &sorted[split.axis];
-            split
-                .cuts
-                .iter()
-                .map(|&k| {
-                    let (lo, hi) = (values[list[k] as usize], values[list[k + 1] as usize]);
-                    Landmark {
-                        var,
-                        value: lo + (hi - lo) / 2.0,
-                        error: (hi - lo) / 2.0,
-                    }
-                })
-                .collect()
+            self.midpoints(&sorted[split.axis], var, &split.cuts)
         } else {
             self.place_landmarks(&sorted[split.axis], var, &split.cuts)
         };
@@ -1040,23 +1027,29 @@ impl Grower<'_> {
         }
     }
 
-    /// The landmarks of a node's cuts on `var`: each in the middle of where the border between
-    /// its two neighbouring intervals is likely (see [`Grower::border`]), with half that
-    /// stretch as its uncertainty.
-    fn place_landmarks(&self, list: &[u32], var: usize, cuts: &[usize]) -> Vec<Landmark> {
+    /// The landmarks of cuts in `list` (sorted by `var`) at the midpoints between the values on
+    /// either side of each, with half that gap as the uncertainty.
+    fn midpoints(&self, list: &[u32], var: usize, cuts: &[usize]) -> Vec<Landmark> {
         let values = &self.samples.context[var];
-        let value = |k: usize| values[list[k] as usize];
-        let plain: Vec<Landmark> = cuts
-            .iter()
+        cuts.iter()
             .map(|&k| {
-                let (lo, hi) = (value(k), value(k + 1));
+                let (lo, hi) = (values[list[k] as usize], values[list[k + 1] as usize]);
                 Landmark {
                     var,
                     value: lo + (hi - lo) / 2.0,
                     error: (hi - lo) / 2.0,
                 }
             })
-            .collect();
+            .collect()
+    }
+
+    /// The landmarks of a node's cuts on `var`: each in the middle of where the border between
+    /// its two neighbouring intervals is likely (see [`Grower::border`]), with half that
+    /// stretch as its uncertainty.
+    fn place_landmarks(&self, list: &[u32], var: usize, cuts: &[usize]) -> Vec<Landmark> {
+        let values = &self.samples.context[var];
+        let value = |k: usize| values[list[k] as usize];
+        let plain = self.midpoints(list, var, cuts);
         let mut marks = Vec::with_capacity(cuts.len());
         for c in 0..cuts.len() {
             let start = if c == 0 { 0 } else { cuts[c - 1] + 1 };
