@@ -3,8 +3,8 @@
 use std::cell::RefCell;
 use std::cmp::Ordering;
 
-use qcm_algebra::{Condition, Sign, SignSet};
-use qcm_model::{Model, RegionIdx, Relation, VarId, VarKind};
+use qcm_algebra::{Condition, Interval, Sign, SignSet};
+use qcm_model::{Model, Region, RegionIdx, RelId, Relation, VarId, VarKind};
 
 use crate::ahead::goes_all_the_way;
 use crate::goal::{Goal, Subgoal, Target, remaining};
@@ -39,6 +39,9 @@ pub struct Planner<'m> {
     /// Per relation: the values the face-first check reads (its contexts, and those of the
     /// changes of its sign conditions' variables), computed once.
     pub(crate) face_reads: Vec<Vec<VarId>>,
+    /// Per relation and region: for a learned event region, its range conditions narrowed to
+    /// the middle of where its events happened ([`event_core`]); `None` elsewhere.
+    pub(crate) cores: Vec<Vec<Option<Conditions>>>,
     /// Per variable: the distances that declare it as their bearing, computed once.
     pub(crate) bearing_of: Vec<Vec<VarId>>,
 }
@@ -75,10 +78,22 @@ impl<'m> Planner<'m> {
                 bearing_of[bearing.index()].push(id);
             }
         }
+        let cores = model
+            .relations()
+            .iter()
+            .map(|relation| {
+                relation
+                    .regions
+                    .iter()
+                    .map(|region| event_core(model, region, options.step_s))
+                    .collect()
+            })
+            .collect();
         Planner {
             model,
             options,
             face_reads,
+            cores,
             bearing_of,
         }
     }
@@ -360,6 +375,24 @@ impl<'m> Planner<'m> {
             plan.block(chain, Reason::NoValue { var });
             return;
         };
+        // A learned event is sought where it was seen to happen: in its region but short of
+        // the middle of where its events happened, the state moves there first.
+        if let Some(core) = self.core(rel_id, region)
+            && relation.table(region).is_some_and(|t| t.can_yield(sign))
+        {
+            let unmet: Vec<&(VarId, Condition)> = core
+                .iter()
+                .filter(|(k, c)| !state.get(*k).is_some_and(|x| c.holds(x)))
+                .collect();
+            if !unmet.is_empty() {
+                let via = Via::Context {
+                    relation: rel_id,
+                    region,
+                };
+                self.pursue(chain, &unmet, via, state, plan);
+                return;
+            }
+        }
         let mut rows = relation
             .table(region)
             .map(|t| t.inverse(sign))
@@ -520,7 +553,16 @@ impl<'m> Planner<'m> {
                     None => true,
                 },
             )
-            .map(|(idx, r)| (idx, r.when.unmet(|k| value(*k))))
+            .map(|(idx, r)| {
+                let unmet = match self.core(rel_id, RegionIdx::Listed(idx)) {
+                    Some(core) => core
+                        .iter()
+                        .filter(|(k, c)| !value(*k).is_some_and(|x| c.holds(x)))
+                        .collect(),
+                    None => r.when.unmet(|k| value(*k)),
+                };
+                (idx, unmet)
+            })
             .min_by_key(|(_, unmet)| {
                 let stops = heading.is_some_and(|(x, from, to)| {
                     !goes_all_the_way(relation, unmet, x, (from, to), sign, state)
@@ -574,6 +616,14 @@ impl<'m> Planner<'m> {
             return;
         }
         self.pursue(chain, &unmet, via, state, plan);
+    }
+
+    /// The narrowed conditions of a learned event region ([`Planner::cores`]), if it has any.
+    pub(crate) fn core(&self, relation: RelId, region: RegionIdx) -> Option<&[(VarId, Condition)]> {
+        let RegionIdx::Listed(i) = region else {
+            return None;
+        };
+        self.cores.get(relation.index())?.get(i)?.as_deref()
     }
 
     /// Subgoals that move values sitting on a landmark of `conditions` into the range beyond it:
@@ -652,4 +702,68 @@ pub(crate) fn sign_interval_meets(s: Sign, lo: f64, hi: f64) -> bool {
         Sign::Zero => lo <= 0.0 && 0.0 <= hi,
         Sign::Plus => hi > 0.0,
     }
+}
+
+/// A region's conditions, by variable.
+pub(crate) type Conditions = Vec<(VarId, Condition)>;
+
+/// The conditions of a learned event region with each range narrowed to the middle of where its
+/// events happened ([`qcm_model::Region::happened`]): the middle half of the stretch that the
+/// range and the events share, where that half is still more than two control steps of the
+/// value's fastest declared rate wide (else the whole shared stretch). The edges of that stretch
+/// are where the few events seen happened last; arriving there, the event may not come, and the
+/// region's table claims it for every action alike. `None` when nothing narrows.
+fn event_core(
+    model: &Model,
+    region: &Region,
+    step_s: Option<f64>,
+) -> Option<Vec<(VarId, Condition)>> {
+    if region.happened.is_empty() {
+        return None;
+    }
+    let mut narrowed = false;
+    let conditions = region
+        .when
+        .conditions
+        .iter()
+        .map(|(k, condition)| {
+            let (Condition::InRange(range), Some((_, seen))) =
+                (condition, region.happened.iter().find(|(v, _)| v == k))
+            else {
+                return (*k, *condition);
+            };
+            let (lo, hi) = (range.min().max(seen.min()), range.max().min(seen.max()));
+            if lo >= hi || (model.var(*k).angle && hi - lo > 180.0) {
+                return (*k, *condition);
+            }
+            let floor = step_s.map_or(0.0, |dt| 2.0 * fastest_rate(model, *k) * dt);
+            let quarter = (hi - lo) / 4.0;
+            let (lo, hi) = if 2.0 * quarter > floor {
+                (lo + quarter, hi - quarter)
+            } else {
+                (lo, hi)
+            };
+            match Interval::new(lo, hi) {
+                Ok(core) if core != *range => {
+                    narrowed = true;
+                    (*k, Condition::InRange(core))
+                }
+                _ => (*k, *condition),
+            }
+        })
+        .collect();
+    narrowed.then_some(conditions)
+}
+
+/// The fastest rate declared for any row of `var`'s change, anywhere (0 when none is).
+fn fastest_rate(model: &Model, var: VarId) -> f64 {
+    model
+        .var(var)
+        .change
+        .and_then(|c| model.relation_for(c))
+        .into_iter()
+        .flat_map(|r| &r.regions)
+        .flat_map(|r| &r.rates)
+        .map(|(_, rate)| rate.per_s)
+        .fold(0.0, f64::max)
 }

@@ -259,6 +259,12 @@ impl<'p, 'm> Replanner<'p, 'm> {
                         marks.extend([range.min(), range.max()]);
                     }
                 }
+                // The narrowed conditions of learned event regions are read like conditions.
+                for (k, condition) in planner.cores.iter().flatten().flatten().flatten() {
+                    if let (true, Condition::InRange(range)) = (*k == id, condition) {
+                        marks.extend([range.min(), range.max()]);
+                    }
+                }
                 marks.sort_by(f64::total_cmp);
                 marks.dedup();
                 (id, marks)

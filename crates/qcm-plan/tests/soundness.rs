@@ -232,7 +232,23 @@ fn justify(model: &Model, prev: &Subgoal, link: &Link, state: &State) -> Result<
             if !asked.iter().any(|s| chosen.table.can_yield(*s)) {
                 return Err("the region entered cannot give the sign".into());
             }
-            if matches!(link.via, Via::Context { .. }) {
+            // A learned event is sought where it happened: the link's range lies within the
+            // condition and the range where the region's events happened, and the value is not
+            // in it yet (the planner aims at the middle of that stretch).
+            let toward_core = chosen.when.conditions.iter().any(|(k, condition)| {
+                let (Condition::InRange(range), Target::Range(target)) = (condition, here.target())
+                else {
+                    return false;
+                };
+                let happened = chosen.happened.iter().find(|(v, _)| v == k);
+                *k == here.var()
+                    && happened.is_some_and(|(_, h)| {
+                        target.min() >= range.min().max(h.min())
+                            && target.max() <= range.max().min(h.max())
+                    })
+                    && !state.get(*k).is_some_and(|x| target.contains(x))
+            });
+            if matches!(link.via, Via::Context { .. }) && !toward_core {
                 let active = rel.active(|k| state.get(k));
                 let active_gives = active
                     .and_then(|a| rel.table(a))
@@ -260,7 +276,7 @@ fn justify(model: &Model, prev: &Subgoal, link: &Link, state: &State) -> Result<
                     && (x == range.min() || x == range.max())
                     && sign_of_link == Some(inward)
             });
-            (unmet_condition || off_landmark)
+            (unmet_condition || off_landmark || toward_core)
                 .then_some(())
                 .ok_or_else(|| {
                     "neither an unmet condition of the region nor off its landmark".into()
