@@ -1,7 +1,7 @@
 //! Rules for learned models: look ahead along a value's own axis, and how much room a row leaves
 //! in its region.
 
-use qcm_algebra::{Condition, Sign};
+use qcm_algebra::{Condition, Domain, Sign};
 use qcm_model::{RegionIdx, RelId, Relation, VarId};
 
 use crate::plan::{Link, Plan, State, Via, Walk};
@@ -78,11 +78,14 @@ impl<'m> Planner<'m> {
             return false;
         };
         let desired = Sign::of(to - from);
+        let along = self.along(relation, var, desired, state);
         // The stretch nearest the target first: what the last stretch needs is what the
         // approach must bring along; the stretches before it are cleared on the way.
         for (cut, at) in stretches(relation, var, from, to).into_iter().rev() {
             let value = |k: VarId| if k == var { Some(at) } else { state.get(k) };
-            if passes(relation, var, at, desired, value) {
+            if passes(relation, var, at, desired, value)
+                || passes_along(relation, var, at, desired, &along, state)
+            {
                 continue;
             }
             let best = relation
@@ -108,6 +111,63 @@ impl<'m> Planner<'m> {
             return plan.proposals.len() > before;
         }
         false
+    }
+
+    /// The other values that moving `var` the `desired` way moves along with it (the first row
+    /// of the active region's inverse, through each value's own change where it gives one sign),
+    /// each with the places it passes on its way: a point in every stretch between the landmarks
+    /// of `relation` on it, in travel order from where it is to the end of its domain. Read
+    /// from the state's cells only (which region is active, which side of each landmark).
+    pub(crate) fn along(
+        &self,
+        relation: &Relation,
+        var: VarId,
+        desired: Sign,
+        state: &Walk<'_>,
+    ) -> Vec<(VarId, Vec<f64>)> {
+        let Some(row) = relation
+            .active(|k| state.get(k))
+            .and_then(|r| relation.table(r))
+            .and_then(|t| t.inverse(desired).into_iter().next())
+        else {
+            return Vec::new();
+        };
+        relation
+            .context_vars()
+            .into_iter()
+            .filter(|k| *k != var)
+            .filter_map(|k| {
+                let Domain::Continuous(domain) = self.model.var(k).domain else {
+                    return None;
+                };
+                let sign = self.effect(k, relation, &row, state)?.single()?;
+                let x = state.get(k)?;
+                let end = match sign {
+                    Sign::Plus => domain.max(),
+                    Sign::Minus => domain.min(),
+                    Sign::Zero => return None,
+                };
+                let last = landmarks_on(relation, k)
+                    .filter(|l| l.is_finite())
+                    .fold(x, |a, l| {
+                        if sign == Sign::Plus {
+                            a.max(l)
+                        } else {
+                            a.min(l)
+                        }
+                    });
+                let end = if end.is_finite() {
+                    end
+                } else {
+                    last + f64::from(sign.value())
+                };
+                let places = stretches(relation, k, x, end)
+                    .into_iter()
+                    .map(|(_, at)| at)
+                    .collect();
+                Some((k, places))
+            })
+            .collect()
     }
 
     /// How much room a row of `relation` leaves before the state leaves `region`: for each range
@@ -212,6 +272,56 @@ pub(crate) fn passes(
         seen && relation.table(r).is_some_and(|t| t.can_yield(desired))
     })
 }
+
+/// Whether the change of `var` can have `desired` at `at` with the values that move along
+/// ([`Planner::along`]) anywhere on their way, each where it is or in a stretch it passes: a
+/// value looked ahead to alone would be judged in a state that cannot come (a load near its
+/// target while the robot carrying it is still far from it). At most [`ALONG_STATES`] states.
+pub(crate) fn passes_along(
+    relation: &Relation,
+    var: VarId,
+    at: f64,
+    desired: Sign,
+    along: &[(VarId, Vec<f64>)],
+    state: &Walk<'_>,
+) -> bool {
+    if along.iter().all(|(_, places)| places.is_empty()) {
+        return false;
+    }
+    // Each moving value's choice: 0 where it is, i where its (i - 1)th stretch is.
+    let mut pick = vec![0usize; along.len()];
+    for _ in 0..ALONG_STATES {
+        let value = |k: VarId| {
+            if k == var {
+                return Some(at);
+            }
+            match along.iter().position(|(v, _)| *v == k) {
+                Some(j) if pick[j] > 0 => along[j].1.get(pick[j] - 1).copied(),
+                _ => state.get(k),
+            }
+        };
+        if passes(relation, var, at, desired, value) {
+            return true;
+        }
+        // The next combination, the first value fastest.
+        let mut j = 0;
+        loop {
+            if j == pick.len() {
+                return false;
+            }
+            pick[j] += 1;
+            if pick[j] <= along[j].1.len() {
+                break;
+            }
+            pick[j] = 0;
+            j += 1;
+        }
+    }
+    false
+}
+
+/// The most states [`passes_along`] tries for one stretch.
+const ALONG_STATES: usize = 256;
 
 /// Whether, once `unmet` is met (each range at its nearest point, each sign set at its
 /// nearest sign), `x` can go from `from` to `to` with its change keeping the sign `desired` on
