@@ -78,14 +78,17 @@ impl<'m> Planner<'m> {
             return false;
         };
         let desired = Sign::of(to - from);
-        let along = self.along(relation, var, desired, state);
+        // What moves along is read only where a stretch does not pass as the state is.
+        let mut along = None;
         // The stretch nearest the target first: what the last stretch needs is what the
         // approach must bring along; the stretches before it are cleared on the way.
         for (cut, at) in stretches(relation, var, from, to).into_iter().rev() {
             let value = |k: VarId| if k == var { Some(at) } else { state.get(k) };
-            if passes(relation, var, at, desired, value)
-                || passes_along(relation, var, at, desired, &along, state)
-            {
+            if passes(relation, var, at, desired, value) {
+                continue;
+            }
+            let along = along.get_or_insert_with(|| self.along(relation, var, desired, state));
+            if passes_along(relation, var, at, desired, along, state) {
                 continue;
             }
             let best = relation
