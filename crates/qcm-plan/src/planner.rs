@@ -713,11 +713,7 @@ pub(crate) type Conditions = Vec<(VarId, Condition)>;
 /// value's fastest declared rate wide (else the whole shared stretch). The edges of that stretch
 /// are where the few events seen happened last; arriving there, the event may not come, and the
 /// region's table claims it for every action alike. `None` when nothing narrows.
-fn event_core(
-    model: &Model,
-    region: &Region,
-    step_s: Option<f64>,
-) -> Option<Vec<(VarId, Condition)>> {
+fn event_core(model: &Model, region: &Region, step_s: Option<f64>) -> Option<Conditions> {
     if region.happened.is_empty() {
         return None;
     }
