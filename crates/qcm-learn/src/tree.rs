@@ -625,7 +625,7 @@ impl Grower<'_> {
                 }
             }
             let mid = lo + (hi - lo) / 2.0;
-            let value = if self.options.events && self.options.by_value && lo < hi {
+            let value = if self.by_value() && lo < hi {
                 (ats.iter().sum::<f64>() / ats.len() as f64).clamp(lo, hi)
             } else {
                 mid
@@ -637,7 +637,7 @@ impl Grower<'_> {
             if value == mark.value {
                 // An event's landmark that stays where the events end may still be less sure
                 // of the other side than its first placing said.
-                if self.options.events && self.options.by_value && error > mark.error {
+                if self.by_value() && error > mark.error {
                     self.landmarks[li] = Some(Landmark { error, ..mark });
                 }
                 continue;
@@ -802,13 +802,19 @@ impl Grower<'_> {
             .collect()
     }
 
+    /// Whether the tree is an event's, split first on its own value and with landmarks where
+    /// the events end ([`TreeOptions::by_value`]).
+    fn by_value(&self) -> bool {
+        self.options.events && self.options.by_value
+    }
+
     /// For an event, the first split is on the event's own value, between each two values it
     /// takes: which changes can happen at all depends on it (a latched button already pressed
     /// cannot be pressed, an object not held cannot be dropped), so each value's part is where
     /// one kind of event is told from its absence, and the samples that could not show it do
     /// not dilute it. Parts that end up reading the same are merged again.
     fn own_split(&self, sorted: &[Vec<u32>]) -> Option<Split> {
-        if !(self.options.events && self.options.by_value) {
+        if !self.by_value() {
             return None;
         }
         let axis = self.contexts.iter().position(|&c| c == self.target)?;
@@ -1009,7 +1015,7 @@ impl Grower<'_> {
             .last()
             .unwrap_or(best);
         let (lo, hi) = (value(totals[first].0), value(totals[last].0 + 1));
-        if !(self.options.events && self.options.by_value) {
+        if !self.by_value() {
             return (lo, hi, lo + (hi - lo) / 2.0);
         }
         // The side where events are more frequent, judged at the best cut.
@@ -1043,9 +1049,10 @@ impl Grower<'_> {
             .collect()
     }
 
-    /// The landmarks of a node's cuts on `var`: each in the middle of where the border between
-    /// its two neighbouring intervals is likely (see [`Grower::border`]), with half that
-    /// stretch as its uncertainty.
+    /// The landmarks of a node's cuts on `var`: each where [`Grower::border`] puts it within the
+    /// stretch where the border between its two neighbouring intervals is likely (its middle,
+    /// or for an event where the events end), with the farther end of that stretch as its
+    /// uncertainty.
     fn place_landmarks(&self, list: &[u32], var: usize, cuts: &[usize]) -> Vec<Landmark> {
         let values = &self.samples.context[var];
         let value = |k: usize| values[list[k] as usize];

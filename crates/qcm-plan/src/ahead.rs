@@ -291,21 +291,10 @@ pub(crate) fn passes_along(
     if along.iter().all(|(_, places)| places.is_empty()) {
         return false;
     }
-    // Each moving value's choice: 0 where it is, i where its (i - 1)th stretch is.
+    // Each moving value's choice: 0 where it is, i where its (i - 1)th stretch is. Every value
+    // where it is, the first state, is the one the caller judged already.
     let mut pick = vec![0usize; along.len()];
-    for _ in 0..ALONG_STATES {
-        let value = |k: VarId| {
-            if k == var {
-                return Some(at);
-            }
-            match along.iter().position(|(v, _)| *v == k) {
-                Some(j) if pick[j] > 0 => along[j].1.get(pick[j] - 1).copied(),
-                _ => state.get(k),
-            }
-        };
-        if passes(relation, var, at, desired, value) {
-            return true;
-        }
+    for _ in 1..ALONG_STATES {
         // The next combination, the first value fastest.
         let mut j = 0;
         loop {
@@ -319,11 +308,23 @@ pub(crate) fn passes_along(
             pick[j] = 0;
             j += 1;
         }
+        let value = |k: VarId| {
+            if k == var {
+                return Some(at);
+            }
+            match along.iter().position(|(v, _)| *v == k) {
+                Some(j) if pick[j] > 0 => along[j].1.get(pick[j] - 1).copied(),
+                _ => state.get(k),
+            }
+        };
+        if passes(relation, var, at, desired, value) {
+            return true;
+        }
     }
     false
 }
 
-/// The most states [`passes_along`] tries for one stretch.
+/// The most states [`passes_along`] judges for one stretch, the state as it is included.
 const ALONG_STATES: usize = 256;
 
 /// Whether, once `unmet` is met (each range at its nearest point, each sign set at its

@@ -380,10 +380,7 @@ impl<'m> Planner<'m> {
         if let Some(core) = self.core(rel_id, region)
             && relation.table(region).is_some_and(|t| t.can_yield(sign))
         {
-            let unmet: Vec<&(VarId, Condition)> = core
-                .iter()
-                .filter(|(k, c)| !state.get(*k).is_some_and(|x| c.holds(x)))
-                .collect();
+            let unmet = unmet_in(core, |k| state.get(k));
             if !unmet.is_empty() {
                 let via = Via::Context {
                     relation: rel_id,
@@ -554,14 +551,10 @@ impl<'m> Planner<'m> {
                 },
             )
             .map(|(idx, r)| {
-                let unmet = match self.core(rel_id, RegionIdx::Listed(idx)) {
-                    Some(core) => core
-                        .iter()
-                        .filter(|(k, c)| !value(*k).is_some_and(|x| c.holds(x)))
-                        .collect(),
-                    None => r.when.unmet(|k| value(*k)),
-                };
-                (idx, unmet)
+                let conditions = self
+                    .core(rel_id, RegionIdx::Listed(idx))
+                    .unwrap_or(&r.when.conditions);
+                (idx, unmet_in(conditions, value))
             })
             .min_by_key(|(_, unmet)| {
                 let stops = heading.is_some_and(|(x, from, to)| {
@@ -702,6 +695,18 @@ pub(crate) fn sign_interval_meets(s: Sign, lo: f64, hi: f64) -> bool {
         Sign::Zero => lo <= 0.0 && 0.0 <= hi,
         Sign::Plus => hi > 0.0,
     }
+}
+
+/// The conditions that do not hold where `value` says, in order (as
+/// [`qcm_algebra::OperatingRegion::unmet`], for a region's narrowed conditions too).
+fn unmet_in(
+    conditions: &[(VarId, Condition)],
+    value: impl Fn(VarId) -> Option<f64>,
+) -> Vec<&(VarId, Condition)> {
+    conditions
+        .iter()
+        .filter(|(k, c)| !value(*k).is_some_and(|x| c.holds(x)))
+        .collect()
 }
 
 /// A region's conditions, by variable.

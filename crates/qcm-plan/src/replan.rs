@@ -249,18 +249,15 @@ impl<'p, 'm> Replanner<'p, 'm> {
             .observed()
             .map(|id| {
                 let mut marks = vec![0.0];
+                // The narrowed conditions of learned event regions are read like conditions.
+                let cores = planner.cores.iter().flatten().flatten().flatten();
                 for (k, condition) in model
                     .relations()
                     .iter()
                     .flat_map(|r| &r.regions)
                     .flat_map(|r| &r.when.conditions)
+                    .chain(cores)
                 {
-                    if let (true, Condition::InRange(range)) = (*k == id, condition) {
-                        marks.extend([range.min(), range.max()]);
-                    }
-                }
-                // The narrowed conditions of learned event regions are read like conditions.
-                for (k, condition) in planner.cores.iter().flatten().flatten().flatten() {
                     if let (true, Condition::InRange(range)) = (*k == id, condition) {
                         marks.extend([range.min(), range.max()]);
                     }
