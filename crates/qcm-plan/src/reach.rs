@@ -159,7 +159,7 @@ impl<'m> Planner<'m> {
             faced_rows.is_empty()
                 || faced_rows
                     .iter()
-                    .all(|row| self.may_break(relation, faced_region, row, &at))
+                    .all(|row| self.may_break(relation, faced_region, row, desired, &at))
         });
         !blocked_once_faced
     }
@@ -276,13 +276,16 @@ impl<'m> Planner<'m> {
     }
 
     /// Whether working `row` of `relation` in `region` may undo one of the region's sign
-    /// conditions: the change relation of the condition's variable, for the same parent signs,
-    /// may move it out of the condition's set.
+    /// conditions in a way that stops it: the change relation of the condition's variable, for
+    /// the same parent signs, may move it out of the condition's set, and with the variable at
+    /// that sign the row no longer gives `desired` alone (a bumper pressed stops the approach; a
+    /// button pressed on the way, where the approach goes on as before, does not).
     pub(crate) fn may_break(
         &self,
         relation: &Relation,
         region: RegionIdx,
         row: &[Sign],
+        desired: Sign,
         state: &Walk<'_>,
     ) -> bool {
         let RegionIdx::Listed(i) = region else {
@@ -304,9 +307,35 @@ impl<'m> Planner<'m> {
                 let domain = self.model.signs_of(*k);
                 outputs.iter().any(|s| {
                     let next = Sign::of(f64::from(now + s.value()));
-                    s != Sign::Zero && domain.contains(next) && !signs.contains(next)
+                    s != Sign::Zero
+                        && domain.contains(next)
+                        && !signs.contains(next)
+                        && !self.goes_on(relation, row, desired, (*k, next), state)
                 })
             })
+    }
+
+    /// Whether `row` of `relation` still gives `desired` alone once the discrete variable `k`
+    /// has sign `next`, the rest of `state` as it is.
+    fn goes_on(
+        &self,
+        relation: &Relation,
+        row: &[Sign],
+        desired: Sign,
+        (k, next): (VarId, Sign),
+        state: &Walk<'_>,
+    ) -> bool {
+        let mut overlay = state.overlay.to_vec();
+        overlay.push((k, f64::from(next.value())));
+        let then = Walk {
+            overlay: &overlay,
+            ..*state
+        };
+        relation
+            .active(|v| then.get(v))
+            .and_then(|r| relation.table(r))
+            .and_then(|t| t.eval(row))
+            == Some(SignSet::from(desired))
     }
 
     /// How fast `k` changes under `row` of `relation` (mapped by parent as in [`Self::effect`]):
