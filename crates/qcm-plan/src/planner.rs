@@ -715,7 +715,8 @@ pub(crate) type Conditions = Vec<(VarId, Condition)>;
 /// The conditions of a learned event region with each range narrowed to the middle of where its
 /// events happened ([`qcm_model::Region::happened`]): the middle half of the stretch that the
 /// range and the events share, where that half is still more than two control steps of the
-/// value's fastest declared rate wide (else the whole shared stretch). The edges of that stretch
+/// value's fastest declared rate wide (else the whole shared stretch, and where even that is
+/// narrower, two control steps round its middle inside the range). The edges of that stretch
 /// are where the few events seen happened last; arriving there, the event may not come, and the
 /// region's table claims it for every action alike. `None` when nothing narrows.
 fn event_core(model: &Model, region: &Region, step_s: Option<f64>) -> Option<Conditions> {
@@ -741,8 +742,16 @@ fn event_core(model: &Model, region: &Region, step_s: Option<f64>) -> Option<Con
             let quarter = (hi - lo) / 4.0;
             let (lo, hi) = if 2.0 * quarter > floor {
                 (lo + quarter, hi - quarter)
-            } else {
+            } else if hi - lo >= floor {
                 (lo, hi)
+            } else {
+                // Narrower than two control steps (one or two events seen, at one value): a
+                // target no step can land in. Two steps round its middle, within the range.
+                let middle = (lo + hi) / 2.0;
+                (
+                    range.min().max(middle - floor / 2.0),
+                    range.max().min(middle + floor / 2.0),
+                )
             };
             match Interval::new(lo, hi) {
                 Ok(core) if core != *range => {

@@ -20,6 +20,9 @@ struct Case {
     /// The traversal's depth limit (default: the planner's).
     #[serde(default)]
     max_depth: Option<usize>,
+    /// The control step in seconds (default: the planner's, none).
+    #[serde(default)]
+    step_s: Option<f64>,
 }
 
 #[derive(Deserialize)]
@@ -51,6 +54,7 @@ fn check(path: &Path) -> String {
     let options = PlanOptions {
         anti_orbit_tolerance: case.anti_orbit,
         max_depth: case.max_depth.unwrap_or(PlanOptions::default().max_depth),
+        step_s: case.step_s,
         ..PlanOptions::default()
     };
     let plan = Planner::with_options(&model, options).plan(&goal, &state);

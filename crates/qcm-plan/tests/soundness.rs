@@ -233,8 +233,9 @@ fn justify(model: &Model, prev: &Subgoal, link: &Link, state: &State) -> Result<
                 return Err("the region entered cannot give the sign".into());
             }
             // A learned event is sought where it happened: the link's range lies within the
-            // condition and the range where the region's events happened, and the value is not
-            // in it yet (the planner aims at the middle of that stretch).
+            // condition and holds the middle of the stretch it shares with the range where the
+            // region's events happened (the planner aims at the middle of that stretch, over two
+            // control steps at least), and the value is not in it yet.
             let toward_core = chosen.when.conditions.iter().any(|(k, condition)| {
                 let (Condition::InRange(range), Target::Range(target)) = (condition, here.target())
                 else {
@@ -243,8 +244,10 @@ fn justify(model: &Model, prev: &Subgoal, link: &Link, state: &State) -> Result<
                 let happened = chosen.happened.iter().find(|(v, _)| v == k);
                 *k == here.var()
                     && happened.is_some_and(|(_, h)| {
-                        target.min() >= range.min().max(h.min())
-                            && target.max() <= range.max().min(h.max())
+                        let middle = (range.min().max(h.min()) + range.max().min(h.max())) / 2.0;
+                        target.min() >= range.min()
+                            && target.max() <= range.max()
+                            && target.contains(middle)
                     })
                     && !state.get(*k).is_some_and(|x| target.contains(x))
             });

@@ -1,11 +1,12 @@
 //! The working-model definition and the learning curve over seeds that counts it.
 //!
-//! Measured (release, 20 seeds, checkpoints 3,000 to 48,000 steps): no policy gives a working
-//! model today (issue 8), so no test can assert one. The tests check instead that the verdict
-//! is what the definition says: the hand-written model is working by its own yardstick; a model
-//! with no relations, and one that completes the canonical task but is blind to blocking, are
-//! not; and per policy, the curve's verdict on a learned model is the one an independent
-//! explore, learn and judge gives.
+//! Measured (release, 20 seeds, checkpoints 24,000 and 48,000 steps): two guided seeds of 20
+//! (1 and 13) give a working model at 48,000 steps, no seed of any policy at 24,000 (issue 8).
+//! The tests check that the verdict is what the definition says: the hand-written model is
+//! working by its own yardstick; a model with no relations, and one that completes the canonical
+//! task but is blind to blocking, are not; the guided tour's model of seed 1 (the committed one)
+//! is; and per policy, the curve's verdict on a learned model is the one an independent explore,
+//! learn and judge gives.
 
 use std::sync::OnceLock;
 
@@ -104,6 +105,21 @@ fn a_model_blind_to_blocking_completes_the_canonical_task_but_is_not_working() {
         (n_completed as f64) < 0.95 * set.eligible.len() as f64 && !verdict.working,
         "{verdict:?}"
     );
+}
+
+/// The model the guided tour teaches in 48,000 steps (seed 1; `tests/explore.rs` checks that
+/// `models/learned_guided.ron` is the learner's output from that trace, byte for byte) is
+/// working: it completes the canonical task and at least 95% of the 200 layouts.
+#[test]
+fn the_guided_tours_model_is_working() {
+    let path = common::repo("models/learned_guided.ron");
+    let text = std::fs::read_to_string(&path).expect("reads the committed learned model");
+    let spec = qcm_model::parse_spec(&text, &path).expect("parses");
+    let model = qcm_model::Model::from_spec(&spec).expect("valid model");
+    let learned = scenario().with_model(model, spec).expect("binds");
+    let set = standard();
+    let verdict = is_working(&learned, set).expect("judges");
+    assert!(verdict.working, "{verdict:?}");
 }
 
 /// Per policy: the curve's verdict at its last checkpoint is the one an independent

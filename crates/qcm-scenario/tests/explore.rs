@@ -62,9 +62,9 @@ fn every_policy_yields_a_trace_the_learner_turns_into_a_valid_model() {
 /// distance and bearing), the press on the button's distance, with the button ahead where it
 /// happened; and the model is the one committed as
 /// `models/learned_guided.ron`, whose run of the canonical task `scenarios/learned_pick_and_place.ron`
-/// snapshots. Whether a learned model is *working* is the learning curve's question (issue 8:
-/// `cargo xtask learning-curve`; this seed's completes 89.5% of the layouts, short of 95%); the
-/// model must plan: its first plan on the canonical layout proposes an action.
+/// snapshots. Whether it is *working* is checked in `tests/curve.rs` (it completes 192 of the
+/// 200 layouts); here the model must plan: its first plan on the canonical layout proposes an
+/// action.
 #[test]
 fn the_guided_tour_teaches_blocking_the_grip_and_the_press() {
     let scenario = scenario();
