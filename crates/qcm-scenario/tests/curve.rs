@@ -122,6 +122,18 @@ fn the_guided_tours_model_is_working() {
     assert!(verdict.working, "{verdict:?}");
 }
 
+/// Another guided seed, explored, learned and judged here: seed 13's 48,000 steps give a
+/// working model too (195 of the 200 layouts in release).
+#[test]
+fn the_guided_tour_of_seed_13_gives_a_working_model() {
+    let mut options = qcm_scenario::ExploreOptions::new(48_000, Policy::Guided);
+    options.seed = 13;
+    let exploration = explore(scenario(), &options, &mut |_| {}).expect("explores");
+    let learned = common::with_learned(scenario(), &exploration);
+    let verdict = is_working(&learned, standard()).expect("judges");
+    assert!(verdict.working, "{verdict:?}");
+}
+
 /// Per policy: the curve's verdict at its last checkpoint is the one an independent
 /// exploration of that many steps, learned from and judged, gives; the earlier checkpoint is
 /// learned from a prefix of the same trace; the table counts what the points say.
