@@ -560,10 +560,17 @@ impl<'m> Planner<'m> {
                 let stops = heading.is_some_and(|(x, from, to)| {
                     !goes_all_the_way(relation, unmet, x, (from, to), sign, state)
                 });
+                // A sliver (a range narrower than one control step of its value) is left the
+                // step after it is entered: of regions otherwise alike, it comes last.
+                let sliver = unmet.iter().any(|(k, condition)| {
+                    matches!(condition, Condition::InRange(range)
+                        if range.max() - range.min() < self.step_of(*k))
+                });
                 (
                     unmet.iter().any(|(k, _)| Some(*k) == changing),
                     stops,
                     unmet.len(),
+                    sliver,
                 )
             });
         let Some((region_idx, unmet)) = best else {
@@ -609,6 +616,14 @@ impl<'m> Planner<'m> {
             return;
         }
         self.pursue(chain, &unmet, via, state, plan);
+    }
+
+    /// How far `var` moves in one control step at its fastest declared rate (0 without
+    /// [`PlanOptions::step_s`]).
+    fn step_of(&self, var: VarId) -> f64 {
+        self.options
+            .step_s
+            .map_or(0.0, |dt| fastest_rate(self.model, var) * dt)
     }
 
     /// The narrowed conditions of a learned event region ([`Planner::cores`]), if it has any.
