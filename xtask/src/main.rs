@@ -91,8 +91,9 @@ enum Command {
     /// 8) that the scenario's own model completes.
     ///
     /// Prints, per policy and checkpoint, the seeds with a working model and the median scores,
-    /// then the steps to a working model per policy; with one seed (or --runs), every run's line
-    /// first. The (policy, seed) runs go in parallel (RAYON_NUM_THREADS sets how many threads);
+    /// what the failed layouts were stuck on (the subgoals of the last 30% of their steps, the
+    /// commonest three), then the steps to a working model per policy; with one seed (or
+    /// --runs), every run's line first. The (policy, seed) runs go in parallel (RAYON_NUM_THREADS sets how many threads);
     /// the output is the same on any number. Exit status: 0 when the curve was measured; 2 for
     /// bad input.
     LearningCurve {

@@ -91,9 +91,83 @@ pub fn fold_corrections(full: &[ChainEntry]) -> FoldedChain {
     }
 }
 
+/// What the last `share` of a run's steps worked on: each distinct subgoal variable of the chain
+/// as it happened (`full`, of a run of `steps` steps), with the share of those steps it was
+/// active and the actions it was worked on with (`action = sign`, each once, in the order they
+/// came), most first (ties by name). A run that ends in a loop between a few subgoals (turning
+/// to face, pressing the bumper, turning free) shows them all.
+pub fn worked_on(full: &[ChainEntry], steps: u64, share: f64) -> Vec<(String, f64, Vec<String>)> {
+    let from = steps.saturating_sub((steps as f64 * share.clamp(0.0, 1.0)).round() as u64);
+    let tail = steps.saturating_sub(from).max(1) as f64;
+    let mut out: Vec<(String, f64, Vec<String>)> = Vec::new();
+    for (i, entry) in full.iter().enumerate() {
+        let end = full.get(i + 1).map_or(steps, |next| next.step).min(steps);
+        let held = end.saturating_sub(entry.step.max(from));
+        if held == 0 {
+            continue;
+        }
+        let actions = entry
+            .actions
+            .iter()
+            .map(|a| format!("{} = {}", a.action, a.sign));
+        let at = match out.iter().position(|(var, _, _)| *var == entry.var) {
+            Some(at) => at,
+            None => {
+                out.push((entry.var.clone(), 0.0, Vec::new()));
+                out.len() - 1
+            }
+        };
+        let (_, s, seen) = &mut out[at];
+        *s += held as f64 / tail;
+        for action in actions {
+            if !seen.contains(&action) {
+                seen.push(action);
+            }
+        }
+    }
+    out.sort_by(|a, b| b.1.total_cmp(&a.1).then(a.0.cmp(&b.0)));
+    out
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_run_ending_in_a_loop_worked_on_both_of_its_subgoals() {
+        let full = [
+            entry(0, "dist", Sign::Zero),
+            entry(60, "bumper", Sign::Minus),
+            entry(61, "bearing", Sign::Plus),
+            entry(62, "bumper", Sign::Minus),
+            entry(63, "bearing", Sign::Plus),
+            entry(64, "bumper", Sign::Minus),
+            entry(65, "bearing", Sign::Plus),
+        ];
+        let tail = worked_on(&full, 66, 0.09);
+        let actions = |a: &str| vec![a.to_owned()];
+        assert_eq!(
+            tail,
+            vec![
+                ("bearing".to_owned(), 0.5, actions("a = +")),
+                ("bumper".to_owned(), 0.5, actions("a = -")),
+            ]
+        );
+        let all = worked_on(&full, 66, 1.0);
+        assert_eq!((all[0].0.as_str(), &all[0].2), ("dist", &actions("a = 0")));
+        assert!((all[0].1 - 60.0 / 66.0).abs() < 1e-12);
+        assert!(worked_on(&[], 0, 0.3).is_empty());
+        // The same variable driven both ways is one subgoal worked on both ways.
+        let both = [entry(0, "vel", Sign::Plus), entry(5, "vel", Sign::Minus)];
+        assert_eq!(
+            worked_on(&both, 10, 1.0),
+            vec![(
+                "vel".to_owned(),
+                1.0,
+                vec!["a = +".to_owned(), "a = -".to_owned()]
+            )]
+        );
+    }
 
     fn entry(step: u64, var: &str, sign: Sign) -> ChainEntry {
         ChainEntry {

@@ -37,7 +37,7 @@ mod explore;
 mod run;
 
 pub use bind::{BindError, Binding};
-pub use chain::{ActionSign, ChainEntry, FoldedChain, fold_corrections};
+pub use chain::{ActionSign, ChainEntry, FoldedChain, fold_corrections, worked_on};
 pub use curious::Curious;
 pub use explore::{Babble, Chooser, explore_world};
 pub use run::{AgentOptions, AgentRun, Outcome, run};

@@ -78,6 +78,8 @@ pub struct CurvePoint {
     /// The learned model against the working definition ([`crate::is_working`]); an invalid
     /// model completes nothing.
     pub verdict: WorkingVerdict,
+    /// What each failed layout of the working set was stuck on ([`crate::Judgement::stuck`]).
+    pub stuck: Vec<String>,
     /// Share of the hand-written model's relations with the same parents and contexts.
     pub structure: f64,
     /// Share of truth-table rows that agree over the common landmark grid.
@@ -207,7 +209,8 @@ fn curve_run(
             Ok(model) => {
                 let diff = qcm_model::diff(&scenario.model, &model);
                 let with_learned = scenario.with_model(model, learned.spec)?;
-                let (report, verdict) = judge(&with_learned, set, options.judging)?;
+                let judgement = judge(&with_learned, set, options.judging)?;
+                let (report, verdict) = (judgement.canonical, judgement.verdict);
                 let mine = chain_signature(&with_learned.model, &report);
                 CurvePoint {
                     policy,
@@ -218,6 +221,7 @@ fn curve_run(
                     same_chain: report.success && same_chain(hand, &mine),
                     outcome: report.outcome.as_str().to_owned(),
                     verdict,
+                    stuck: judgement.stuck,
                     structure: diff.structure_score(),
                     rows: diff.row_score(),
                     max_landmark_error: diff.max_landmark_error(),
@@ -232,6 +236,7 @@ fn curve_run(
                 same_chain: false,
                 outcome: "learned model invalid".into(),
                 verdict: WorkingVerdict::new(false, None, set.eligible.len()),
+                stuck: Vec::new(),
                 structure: 0.0,
                 rows: 0.0,
                 max_landmark_error: None,
@@ -401,8 +406,9 @@ fn steps_or_never(steps: Option<u64>) -> String {
 /// The learning curve summed up over seeds: what a working model is on `set`; one line per
 /// policy and checkpoint with the seeds whose model is working, those whose model completes the
 /// canonical task, and the medians of the layouts' share, the structure score, the rows score
-/// and the largest landmark error; then, per policy, the steps to a working model (median and
-/// worst seed, and each seed that gets one).
+/// and the largest landmark error; per policy and checkpoint, the three commonest things the
+/// failed layouts were stuck on, over the seeds ([`crate::stuck_on`]); then, per policy, the
+/// steps to a working model (median and worst seed, and each seed that gets one).
 pub fn curve_table(points: &[CurvePoint], set: &WorkingSet) -> String {
     let working = if set.n_drawn == 0 {
         "working: completes the canonical task (this world has no random starts to judge on)"
@@ -448,6 +454,33 @@ pub fn curve_table(points: &[CurvePoint], set: &WorkingSet) -> String {
             landmark
         );
     }
+    // What the failed layouts were stuck on, over the seeds, per policy and checkpoint.
+    let mut stuck = String::new();
+    for (policy, steps) in checkpoints_of(points) {
+        let of: Vec<&CurvePoint> = points
+            .iter()
+            .filter(|p| p.policy == policy && p.steps == steps)
+            .collect();
+        let n: usize = of.iter().map(|p| p.stuck.len()).sum();
+        if n == 0 {
+            continue;
+        }
+        let _ = writeln!(
+            stuck,
+            "  {} at {steps} steps, {}",
+            policy_name(policy),
+            crate::sweep::stuck_heading(n)
+        );
+        stuck += &crate::sweep::stuck_table(
+            of.iter()
+                .flat_map(|p| p.stuck.iter().map(|s| (false, Some(s.as_str())))),
+            STUCK_NAMED,
+        );
+    }
+    if !stuck.is_empty() {
+        out.push_str("\nthe layouts that failed, over the seeds:\n");
+        out += &stuck;
+    }
     out.push_str("\nsteps to a working model (the first checkpoint at which it is working):\n");
     for s in steps_to_working(points) {
         let working: Vec<String> = s
@@ -470,6 +503,9 @@ pub fn curve_table(points: &[CurvePoint], set: &WorkingSet) -> String {
     }
     out
 }
+
+/// How many kinds of failure the learning curve names per policy and checkpoint.
+const STUCK_NAMED: usize = 3;
 
 /// Every point as a table, one line per policy, seed and checkpoint: the canonical run's
 /// outcome, whether its chain is the hand-written model's, the layouts completed, whether the

@@ -52,10 +52,10 @@ pub use robot::RobotWorld;
 pub use run::{Report, Run, Scenario, TracePoint, run};
 pub use svg::svg;
 pub use sweep::{
-    LayoutResult, layout_file_stem, layout_scenario_ron, relative_path, sweep, sweep_csv,
-    sweep_ron, sweep_table, with_layout,
+    LayoutResult, STUCK_SHARE, STUCK_TAIL, layout_file_stem, layout_scenario_ron, relative_path,
+    stuck_heading, stuck_on, stuck_table, sweep, sweep_csv, sweep_ron, sweep_table, with_layout,
 };
 pub use working::{
-    Judging, Start, StartKind, WORKING_LAYOUTS, WORKING_SEED, WORKING_SHARE, WorkingSet,
+    Judgement, Judging, Start, StartKind, WORKING_LAYOUTS, WORKING_SEED, WORKING_SHARE, WorkingSet,
     WorkingSetError, WorkingVerdict, is_working, judge,
 };

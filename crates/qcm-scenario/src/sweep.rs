@@ -39,6 +39,37 @@ pub struct LayoutResult {
     pub bound_steps: Option<u64>,
     /// `steps / bound_steps`, when there is a bound of at least one step.
     pub ratio: Option<f64>,
+    /// For a failed run, what it was stuck on ([`stuck_on`]).
+    pub stuck_on: Option<String>,
+}
+
+/// The share of a failed run's last steps that [`stuck_on`] reads.
+pub const STUCK_TAIL: f64 = 0.3;
+
+/// The share of those steps a subgoal must have been active for to be named.
+pub const STUCK_SHARE: f64 = 0.2;
+
+/// What a run spent the last [`STUCK_TAIL`] of its steps on, from its chain as it happened: the
+/// subgoal variables active for at least [`STUCK_SHARE`] of them, by name, joined by ` + `, each
+/// with the actions it was worked on with, by sign (`bumper (drive = -) + or_red (drive = +)`: turning
+/// free and turning to face, in turn). Runs that fail the same way read the same, whatever
+/// their numbers; `None` for a run with no chain.
+pub fn stuck_on(report: &crate::run::Report) -> Option<String> {
+    let mut named: Vec<(String, Vec<String>)> =
+        qcm_agent::worked_on(&report.full_chain, report.steps, STUCK_TAIL)
+            .into_iter()
+            .filter(|(_, share, _)| *share >= STUCK_SHARE)
+            .map(|(var, _, mut actions)| {
+                actions.sort();
+                (var, actions)
+            })
+            .collect();
+    named.sort();
+    let named: Vec<String> = named
+        .into_iter()
+        .map(|(var, actions)| format!("{var} ({})", actions.join(", ")))
+        .collect();
+    (!named.is_empty()).then(|| named.join(" + "))
 }
 
 /// The scenario with its layout replaced: the same model, goal, world, control and step budget.
@@ -75,6 +106,11 @@ fn run_layout(
         .zip(outcome.start.as_ref())
         .map(|(tolerance_m, start)| pick_and_place_lower_bound(start, tolerance_m).steps);
     let report = outcome.report;
+    let stuck_on = if report.success {
+        None
+    } else {
+        stuck_on(&report)
+    };
     Ok(LayoutResult {
         index,
         layout,
@@ -86,6 +122,7 @@ fn run_layout(
         ratio: bound_steps
             .filter(|&b| b > 0)
             .map(|b| report.steps as f64 / b as f64),
+        stuck_on,
     })
 }
 
@@ -260,7 +297,61 @@ pub fn sweep_table(results: &[LayoutResult]) -> String {
         let named = &failed[..failed.len().min(NAMED)];
         let _ = writeln!(out, "failed layouts: {}{more}", named.join(", "));
     }
+    let n_failed = results.iter().filter(|r| !r.success).count();
+    if n_failed > 0 {
+        let _ = writeln!(out, "\n{}", stuck_heading(n_failed));
+        out += &stuck_table(
+            results.iter().map(|r| (r.success, r.stuck_on.as_deref())),
+            NAMED,
+        );
+    }
     out
+}
+
+/// The failed runs counted by what they were stuck on ([`stuck_on`]), most first (ties by
+/// name), at most `named` lines and a line for the rest; empty when none failed. `runs` gives
+/// each run's success and what it was stuck on.
+pub fn stuck_table<'a>(
+    runs: impl Iterator<Item = (bool, Option<&'a str>)>,
+    named: usize,
+) -> String {
+    let mut counts: Vec<(&str, usize)> = Vec::new();
+    let mut failed = 0;
+    for (_, stuck) in runs.filter(|(success, _)| !success) {
+        failed += 1;
+        let key = stuck.unwrap_or("(no chain)");
+        match counts.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, n)) => *n += 1,
+            None => counts.push((key, 1)),
+        }
+    }
+    if failed == 0 {
+        return String::new();
+    }
+    counts.sort_by(|a, b| b.1.cmp(&a.1).then(a.0.cmp(b.0)));
+    let mut out = String::new();
+    for (key, n) in counts.iter().take(named) {
+        let _ = writeln!(out, "{n:>6}  {key}");
+    }
+    if counts.len() > named {
+        let rest: usize = counts[named..].iter().map(|(_, n)| n).sum();
+        let _ = writeln!(out, "{rest:>6}  ({} other kinds)", counts.len() - named);
+    }
+    out
+}
+
+/// `n` failed runs, in words.
+fn failed_runs(n: usize) -> String {
+    format!("{n} failed run{}", if n == 1 { "" } else { "s" })
+}
+
+/// The heading of a [`stuck_table`] of `n` failed runs.
+pub fn stuck_heading(n: usize) -> String {
+    format!(
+        "{} by what the last {:.0}% of their steps worked on:",
+        failed_runs(n),
+        100.0 * STUCK_TAIL
+    )
 }
 
 /// A class's key in CSV: its variant name.
@@ -269,17 +360,18 @@ fn class_key(class: LayoutClass) -> String {
 }
 
 /// Every result as CSV, one row per layout with a header; classes are joined by `;`, a missing
-/// bound or ratio is an empty cell, and numbers are written so that they read back exactly.
+/// bound or ratio is an empty cell, numbers are written so that they read back exactly, and what
+/// a failed run was stuck on is quoted (empty for a success).
 pub fn sweep_csv(results: &[LayoutResult]) -> String {
     let mut out = String::from(
-        "index,classes,success,outcome,steps,bound_steps,ratio,robot_x,robot_y,heading_deg,button_x,button_y,object_x,object_y,green_x,green_y\n",
+        "index,classes,success,outcome,steps,bound_steps,ratio,robot_x,robot_y,heading_deg,button_x,button_y,object_x,object_y,green_x,green_y,stuck_on\n",
     );
     for r in results {
         let classes: Vec<String> = r.classes.iter().map(|&c| class_key(c)).collect();
         let l = &r.layout;
         let _ = writeln!(
             out,
-            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
+            "{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{},{}",
             r.index,
             classes.join(";"),
             r.success,
@@ -296,6 +388,10 @@ pub fn sweep_csv(results: &[LayoutResult]) -> String {
             l.object.y,
             l.green.x,
             l.green.y,
+            // Quoted: an entry with several actions holds commas.
+            r.stuck_on
+                .as_deref()
+                .map_or(String::new(), |s| format!("\"{}\"", s.replace('"', "\"\""))),
         );
     }
     out

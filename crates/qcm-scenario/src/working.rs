@@ -278,22 +278,43 @@ pub enum Judging {
 /// (computed from the same scenario with its hand-written model), and says whether it is
 /// working. Every layout is run, even when the canonical run fails ([`Judging::Full`]).
 pub fn is_working(scenario: &Scenario, set: &WorkingSet) -> Result<WorkingVerdict, ScenarioError> {
-    Ok(judge(scenario, set, Judging::Full)?.1)
+    Ok(judge(scenario, set, Judging::Full)?.verdict)
 }
 
-/// [`is_working`] with a choice of how much to run, and the canonical run's report.
+/// What [`judge`] found.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Judgement {
+    /// The canonical run's report.
+    pub canonical: Report,
+    /// The verdict.
+    pub verdict: WorkingVerdict,
+    /// What each layout of the set that failed was stuck on ([`crate::stuck_on`]; `(no chain)`
+    /// for a run without one), in the set's order; empty when the layouts were not run.
+    pub stuck: Vec<String>,
+}
+
+/// [`is_working`] with a choice of how much to run, the canonical run's report, and what the
+/// failed layouts were stuck on.
 pub fn judge(
     scenario: &Scenario,
     set: &WorkingSet,
     judging: Judging,
-) -> Result<(Report, WorkingVerdict), ScenarioError> {
+) -> Result<Judgement, ScenarioError> {
     let canonical = run(scenario)?.report;
+    let mut stuck = Vec::new();
     let n_completed = if canonical.success || judging == Judging::Full {
         let layouts = set.layouts();
-        let on_layouts = sweep(scenario, &layouts, || {})?
+        let results = sweep(scenario, &layouts, || {})?;
+        stuck = results
             .iter()
-            .filter(|r| r.success)
-            .count();
+            .filter(|r| !r.success)
+            .map(|r| {
+                r.stuck_on
+                    .clone()
+                    .unwrap_or_else(|| "(no chain)".to_owned())
+            })
+            .collect();
+        let on_layouts = results.iter().filter(|r| r.success).count();
         let others: Vec<Result<bool, ScenarioError>> = set
             .eligible
             .par_iter()
@@ -309,7 +330,11 @@ pub fn judge(
         None
     };
     let verdict = WorkingVerdict::new(canonical.success, n_completed, set.eligible.len());
-    Ok((canonical, verdict))
+    Ok(Judgement {
+        canonical,
+        verdict,
+        stuck,
+    })
 }
 
 #[cfg(test)]

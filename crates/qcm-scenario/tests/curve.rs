@@ -77,7 +77,9 @@ fn a_model_without_relations_is_not_working() {
         "{verdict:?}"
     );
     // Stopping at the failed canonical run leaves the layouts unrun, not failed.
-    let (report, lazy) = judge(&empty, small(), Judging::StopAtCanonical).expect("judges");
+    let judgement = judge(&empty, small(), Judging::StopAtCanonical).expect("judges");
+    let (report, lazy) = (judgement.canonical, judgement.verdict);
+    assert!(judgement.stuck.is_empty(), "no layout was run");
     assert_eq!(report.outcome, qcm_agent::Outcome::NoPlan);
     assert_eq!(
         (lazy.n_completed, lazy.share, lazy.working),
@@ -160,6 +162,12 @@ fn check_policy(policy: Policy, seed: u64, checkpoints: [u64; 2]) {
             "{p:?}"
         );
         assert!((0.0..=1.0).contains(&p.rows) && (0.0..=1.0).contains(&p.structure));
+        // Every layout that failed says what it was stuck on.
+        assert_eq!(
+            p.stuck.len(),
+            p.verdict.n_eligible - p.verdict.n_completed.unwrap_or(0),
+            "{p:?}"
+        );
     }
 
     let mut explore_options = qcm_scenario::ExploreOptions::new(checkpoints[1], policy);
@@ -227,6 +235,7 @@ fn point(
         same_chain: false,
         outcome: if working { "goal attained" } else { "no plan" }.to_owned(),
         verdict: WorkingVerdict::new(working, working.then_some(190), 200),
+        stuck: Vec::new(),
         structure: seed as f64 / 10.0,
         rows: 0.5,
         max_landmark_error: landmark,

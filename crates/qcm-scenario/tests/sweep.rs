@@ -1,6 +1,7 @@
 //! Sweeps: random layouts are valid and depend only on (seed, index), classes mean what they
 //! say, a sweep gives the same results on any number of threads, a failed layout's scenario file
-//! reproduces its run, and the table renders the rates and quantiles.
+//! reproduces its run, the table renders the rates and quantiles, and a failed run says what it
+//! was stuck on.
 
 use std::path::PathBuf;
 use std::sync::atomic::{AtomicUsize, Ordering};
@@ -177,7 +178,35 @@ fn result(index: usize, classes: Vec<LayoutClass>, steps: Option<u64>, bound: u6
         steps: steps.unwrap_or(3000),
         bound_steps: Some(bound),
         ratio: Some(steps.unwrap_or(3000) as f64 / bound as f64),
+        stuck_on: steps
+            .is_none()
+            .then(|| "bumper (drive = -) + or_red (drive = +)".to_owned()),
     }
+}
+
+/// A failed run says what its last steps worked on; a success says nothing.
+#[test]
+fn a_failed_run_says_what_it_was_stuck_on() {
+    let mut scenario = canonical();
+    let layout = scenario.file.spec.layout;
+    let done = sweep(&scenario, &[layout], || {}).expect("runs");
+    assert!(
+        done[0].success && done[0].stuck_on.is_none(),
+        "{:?}",
+        done[0]
+    );
+    // Stopped early, the canonical run is still turning to face the button (its first subgoal).
+    scenario.file.spec.max_steps = 20;
+    let cut = sweep(&scenario, &[layout], || {}).expect("runs");
+    assert!(!cut[0].success);
+    assert_eq!(cut[0].stuck_on.as_deref(), Some("or_red (drive = -)"));
+    let csv = sweep_csv(&cut);
+    assert!(
+        csv.lines()
+            .nth(1)
+            .is_some_and(|row| row.ends_with(",\"or_red (drive = -)\"")),
+        "{csv}"
+    );
 }
 
 #[test]
