@@ -134,6 +134,12 @@ enum Command {
         /// As `learn --events-by-value`.
         #[arg(long, default_value_t = true, action = clap::ArgAction::Set, value_name = "BOOL")]
         events_by_value: bool,
+        /// As `learn --window`: for a scenario whose world has noisy sensors.
+        #[arg(long, default_value_t = 1)]
+        window: usize,
+        /// As `learn --noise`.
+        #[arg(long, default_value_t = 0.05)]
+        noise: f64,
         /// As `explore --random-layouts`.
         #[arg(long)]
         random_layouts: bool,
@@ -241,6 +247,8 @@ fn main() -> ExitCode {
             runs,
             svg,
             events_by_value,
+            window,
+            noise,
             random_layouts,
         } => {
             let mut options =
@@ -250,6 +258,8 @@ fn main() -> ExitCode {
                 options.judging = qcm_scenario::Judging::Full;
             }
             options.learn.events_by_value = events_by_value;
+            options.learn.window = window;
+            options.learn.noise = noise;
             done(curve(&scenario, &options, runs, svg.as_deref()))
         }
         Command::Sweep {

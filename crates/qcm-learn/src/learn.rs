@@ -47,6 +47,40 @@ pub struct LearnOptions {
     pub resolution: f64,
 }
 
+impl LearnOptions {
+    /// Whether every option is in its range: the shares in [0, 1), the deadband and the
+    /// resolution finite and not negative.
+    pub fn check(&self) -> Result<(), LearnError> {
+        let share = "a share from 0 up to (not including) 1";
+        let size = "a finite number, 0 or more";
+        let checks = [
+            ("noise", self.noise, (0.0..1.0).contains(&self.noise), share),
+            (
+                "event_noise",
+                self.event_noise,
+                (0.0..1.0).contains(&self.event_noise),
+                share,
+            ),
+            (
+                "deadband",
+                self.deadband,
+                self.deadband.is_finite() && self.deadband >= 0.0,
+                size,
+            ),
+            (
+                "resolution",
+                self.resolution,
+                self.resolution.is_finite() && self.resolution >= 0.0,
+                size,
+            ),
+        ];
+        match checks.into_iter().find(|(_, _, ok, _)| !ok) {
+            Some((name, value, _, must)) => Err(LearnError::BadOption { name, value, must }),
+            None => Ok(()),
+        }
+    }
+}
+
 impl Default for LearnOptions {
     fn default() -> Self {
         LearnOptions {
@@ -101,6 +135,7 @@ pub fn learn(
     trace: &Trace,
     options: &LearnOptions,
 ) -> Result<Learned, LearnError> {
+    options.check()?;
     let mut skeleton = schema.without_relations();
     let model = Model::from_spec(&skeleton).map_err(LearnError::Schema)?;
     let data = samples(&model, trace, options.deadband, options.window)?;

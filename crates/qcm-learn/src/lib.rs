@@ -74,6 +74,16 @@ pub enum LearnError {
     /// The trace itself is bad.
     #[error("{0}")]
     Trace(#[from] TraceError),
+    /// An option out of its range.
+    #[error("learner option `{name}` is {value}: it must be {must}")]
+    BadOption {
+        /// The option's field in [`LearnOptions`].
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// What it must be.
+        must: &'static str,
+    },
 }
 
 /// Reads a trace for a schema: every action, state and discrete variable must have a column.

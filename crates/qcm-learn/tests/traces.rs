@@ -40,3 +40,41 @@ fn written_traces_read_back_the_same() {
     let trace = qcm_learn::read_trace_for(&schema(), text, "t.csv".as_ref()).expect("reads");
     assert_eq!(trace.to_csv(), text);
 }
+
+/// Options out of their range are refused before anything is learned, naming the option.
+#[test]
+fn options_out_of_range_are_refused() {
+    let spec = qcm_model::parse_spec(SCHEMA, "schema.ron".as_ref()).expect("schema parses");
+    let text = "u,x\n1,0.1\n1,0.2\n";
+    let trace = qcm_learn::read_trace_for(&schema(), text, "t.csv".as_ref()).expect("reads");
+    let defaults = qcm_learn::LearnOptions::default();
+    assert!(qcm_learn::learn(&spec, &trace, &defaults).is_ok());
+    for (options, name) in [
+        (
+            qcm_learn::LearnOptions {
+                noise: 1.0,
+                ..defaults
+            },
+            "noise",
+        ),
+        (
+            qcm_learn::LearnOptions {
+                event_noise: -0.1,
+                ..defaults
+            },
+            "event_noise",
+        ),
+        (
+            qcm_learn::LearnOptions {
+                deadband: f64::NAN,
+                ..defaults
+            },
+            "deadband",
+        ),
+    ] {
+        match qcm_learn::learn(&spec, &trace, &options) {
+            Err(qcm_learn::LearnError::BadOption { name: got, .. }) => assert_eq!(got, name),
+            other => panic!("{name}: {other:?}"),
+        }
+    }
+}

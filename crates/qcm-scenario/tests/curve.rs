@@ -136,6 +136,38 @@ fn the_guided_tour_of_seed_13_gives_a_working_model() {
     assert!(verdict.working, "{verdict:?}");
 }
 
+/// Learned from noisy sensors: 48,000 guided steps of seed 8 in the world of
+/// `scenarios/faults/noise.ron` (1 cm, 2 degrees, 2% of the observations missing), read over
+/// 12-step windows with 30% of contradicting samples tolerated, give a model that is working in
+/// that world (the canonical task and at least 95% of the 200 layouts the hand-written model
+/// completes there). With the learner's defaults (a window of one step) the same trace gives a
+/// model that completes none of them.
+#[test]
+fn the_noisy_guided_tour_of_seed_8_gives_a_working_model_read_over_windows() {
+    let noisy = Scenario::load(common::repo("scenarios/faults/noise.ron")).expect("loads");
+    let set = WorkingSet::standard(&noisy, || {}).expect("computes");
+    let mut options = qcm_scenario::ExploreOptions::new(48_000, Policy::Guided);
+    options.seed = 8;
+    let exploration = explore(&noisy, &options, &mut |_| {}).expect("explores");
+    let judged = |learn: &qcm_scenario::LearnOptions| {
+        let learned =
+            qcm_learn::learn(&exploration.schema, &exploration.trace, learn).expect("learns");
+        let model = qcm_model::Model::from_spec(&learned.spec).expect("valid model");
+        let with_learned = noisy.with_model(model, learned.spec).expect("binds");
+        judge(&with_learned, &set, Judging::StopAtCanonical)
+            .expect("judges")
+            .verdict
+    };
+    let windowed = judged(&qcm_scenario::LearnOptions {
+        window: 12,
+        noise: 0.3,
+        ..qcm_scenario::LearnOptions::default()
+    });
+    assert!(windowed.working, "{windowed:?}");
+    let step_by_step = judged(&qcm_scenario::LearnOptions::default());
+    assert!(!step_by_step.canonical, "{step_by_step:?}");
+}
+
 /// Per policy: the curve's verdict at its last checkpoint is the one an independent
 /// exploration of that many steps, learned from and judged, gives; the earlier checkpoint is
 /// learned from a prefix of the same trace; the table counts what the points say.
