@@ -93,9 +93,9 @@ enum Command {
     /// Prints, per policy and checkpoint, the seeds with a working model and the median scores,
     /// what the failed layouts were stuck on (the subgoals of the last 30% of their steps, the
     /// commonest three), then the steps to a working model per policy; with one seed (or
-    /// --runs), every run's line first. The (policy, seed) runs go in parallel (RAYON_NUM_THREADS sets how many threads);
-    /// the output is the same on any number. Exit status: 0 when the curve was measured; 2 for
-    /// bad input.
+    /// --runs), every run's line first. The (policy, seed) runs go in parallel
+    /// (RAYON_NUM_THREADS sets how many threads); the output is the same on any number. Exit
+    /// status: 0 when the curve was measured; 2 for bad input.
     LearningCurve {
         /// The scenario whose task the learned models must complete.
         scenario: PathBuf,

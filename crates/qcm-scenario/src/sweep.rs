@@ -51,9 +51,9 @@ pub const STUCK_SHARE: f64 = 0.2;
 
 /// What a run spent the last [`STUCK_TAIL`] of its steps on, from its chain as it happened: the
 /// subgoal variables active for at least [`STUCK_SHARE`] of them, by name, joined by ` + `, each
-/// with the actions it was worked on with, by sign (`bumper (drive = -) + or_red (drive = +)`: turning
-/// free and turning to face, in turn). Runs that fail the same way read the same, whatever
-/// their numbers; `None` for a run with no chain.
+/// with the actions it was worked on with, by sign (`bumper (drive = -) + or_red (drive = +)`:
+/// turning free and turning to face, in turn). Runs that fail the same way read the same,
+/// whatever their numbers; `None` for a run with no chain.
 pub fn stuck_on(report: &crate::run::Report) -> Option<String> {
     let mut named: Vec<(String, Vec<String>)> =
         qcm_agent::worked_on(&report.full_chain, report.steps, STUCK_TAIL)
