@@ -1,8 +1,9 @@
 //! The closed loop over a world: sense, plan, choose one sign per action variable, act, and
 //! record the subgoal chain.
 
+use qcm_algebra::Sign;
 use qcm_drive::{Choice, Controller, Persistence};
-use qcm_model::{Model, VarId};
+use qcm_model::{Model, RegionIdx, RelId, VarId};
 use qcm_plan::{Goal, Plan, PlanOptions, Planner, Replanner, State, explain, why_not};
 use qcm_world::World;
 
@@ -17,6 +18,14 @@ pub struct AgentOptions {
     pub plan: PlanOptions,
     /// When a controller keeps its previous sign (default [`Persistence::SameSubgoal`]).
     pub persistence: Persistence,
+    /// Revising the model as it runs (default `Some(2)`): when a discrete value changes under a
+    /// row of an action's that its region says cannot change it that way (a turn that presses
+    /// the bumper where the model says turns press nothing), and the same happens again this
+    /// many times in the same qualitative state (every relation's active region), the row may
+    /// give that sign from then on, for the rest of the run ([`AgentRun::revisions`]). A change
+    /// that no action is a parent of (a reflex, a latch, the world's perturbation) is not
+    /// revised; `None` never revises.
+    pub revise_after: Option<u32>,
     /// Steps after which the run stops and fails (default 3000).
     pub max_steps: u64,
     /// Whether a plan is reused while the abstract state stays the same (default `true`; see
@@ -30,6 +39,7 @@ impl Default for AgentOptions {
         AgentOptions {
             plan: PlanOptions::default(),
             persistence: Persistence::default(),
+            revise_after: Some(2),
             max_steps: 3000,
             reuse_plans: true,
         }
@@ -75,6 +85,23 @@ pub struct AgentRun {
     pub why_not: Vec<String>,
     /// Steps at which a sensed value was missing and its last value stood in for it.
     pub n_missing: u64,
+    /// The revisions of the model made while running ([`AgentOptions::revise_after`]), in order.
+    pub revisions: Vec<Revision>,
+}
+
+/// A row of the model revised while running: it may give `sign` from `step` on.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Revision {
+    /// The step after which it was made.
+    pub step: u64,
+    /// The relation.
+    pub relation: RelId,
+    /// Its region.
+    pub region: RegionIdx,
+    /// The row (one sign per parent).
+    pub row: Vec<Sign>,
+    /// The sign it may give too.
+    pub sign: Sign,
 }
 
 /// Runs the closed loop on `world` until the goal holds, the plan runs out, the episode ends or
@@ -99,8 +126,10 @@ pub fn run<W: World>(
     if plan_options.step_s.is_none() {
         plan_options.step_s = Some(world.step_s());
     }
-    let planner = Planner::with_options(model, plan_options);
-    let mut replanner = Replanner::new(&planner, goal);
+    // The model as revised so far, and the surprises seen with how often.
+    let mut current = model.clone();
+    let mut surprises: Vec<(SeenIn, u32)> = Vec::new();
+    let mut revisions = Vec::new();
     let actions: Vec<Option<VarId>> = binding.actions.clone();
     let mut controllers: Vec<Option<Controller>> = actions
         .iter()
@@ -112,127 +141,183 @@ pub fn run<W: World>(
     // whether each chose last time (had a choice it may keep).
     let mut saved = controllers.clone();
     let mut had_choice = vec![false; controllers.len()];
-    let choose = |controllers: &mut [Option<Controller>], plan: &Plan| -> Vec<Option<Choice>> {
-        controllers
-            .iter_mut()
-            .map(|c| c.as_mut().and_then(|c| c.choose(model, plan)))
-            .collect()
-    };
     let mut chain: Vec<ChainEntry> = Vec::new();
     let mut last_var: Option<VarId> = None;
     let mut steps = 0u64;
     let mut n_missing = 0u64;
     let mut why = Vec::new();
-    let outcome = loop {
-        let sensed = world.sense();
-        let mut missing = false;
-        for (id, index) in &binding.observed {
-            match sensed.get(*index).copied().flatten() {
-                Some(value) => state.set(*id, value),
-                None => missing = true,
-            }
-        }
-        n_missing += u64::from(missing);
-        // A value never seen yet has no last value to stand in for it: wait (idle) until every
-        // observed variable has been reported once, within the budget.
-        if binding
-            .observed
-            .iter()
-            .any(|(id, _)| state.get(*id).is_none())
-        {
-            if steps >= options.max_steps {
-                break Outcome::BudgetSpent;
-            }
-            world.step(&vec![None; actions.len()]);
-            steps += 1;
-            on_step(world, chain.len().checked_sub(1));
-            continue;
-        }
-        let fresh;
-        let (mut plan, complete) = if options.reuse_plans {
-            let known = replanner.known(&state);
-            (known.plan, known.complete)
-        } else {
-            fresh = planner.plan(goal, &state);
-            (&fresh, true)
-        };
-        if plan.attained {
-            break Outcome::Attained;
-        }
-        if steps >= options.max_steps {
-            break Outcome::BudgetSpent;
-        }
-        if world.episode_over() {
-            break Outcome::EpisodeOver;
-        }
-        saved.clone_from(&controllers);
-        let mut choices = choose(&mut controllers, plan);
-        // Of a plan known only by its first proposals, a controller's choice stands when it kept
-        // its last proposal (the first that matches, so one among them) or took the first one
-        // with no last choice to keep (Off keeps none); otherwise the whole plan is needed.
-        let stands = |c: &Option<Choice>, had: &bool| {
-            c.as_ref()
-                .is_some_and(|c| c.persisted || options.persistence == Persistence::Off || !had)
-        };
-        if !complete
-            && !choices
-                .iter()
-                .zip(&had_choice)
-                .all(|(c, had)| stands(c, had))
-        {
-            controllers.clone_from(&saved);
-            plan = replanner.plan(&state);
-            choices = choose(&mut controllers, plan);
-        }
-        for (had, c) in had_choice.iter_mut().zip(&choices) {
-            *had = c.is_some();
-        }
-        let signs: Vec<_> = choices.iter().map(|c| c.as_ref().map(|c| c.sign)).collect();
-        let first = choices.iter().flatten().next();
-        if first.is_none() && !plan.blocked.is_empty() && plan.waiting.is_empty() {
-            why = plan.blocked.iter().map(|b| why_not(model, b)).collect();
-            break Outcome::NoPlan;
-        }
-        if let Some(choice) = first {
-            let active = choice.proposal.active_subgoal(model);
-            // The actions chosen, by name, compared with the last entry's without building a list.
-            let chosen = || {
-                actions
-                    .iter()
-                    .zip(&signs)
-                    .filter_map(|(a, s)| Some((model.name((*a)?), (*s)?)))
-            };
-            match chain.last_mut() {
-                // A range and then the tighter target inside it on the same variable, with the
-                // same actions, is one stretch of behaviour: one entry, named after the subgoal
-                // that ends it.
-                Some(entry)
-                    if last_var == Some(active.var())
-                        && entry.actions.len() == chosen().count()
-                        && (entry.actions.iter().zip(chosen()))
-                            .all(|(a, (name, sign))| a.action == name && a.sign == sign) =>
-                {
-                    entry.target = active.target();
+    let outcome = 'run: loop {
+        let revision = {
+            let model = &current;
+            let planner = Planner::with_options(model, plan_options);
+            let mut replanner = Replanner::new(&planner, goal);
+            let choose =
+                |controllers: &mut [Option<Controller>], plan: &Plan| -> Vec<Option<Choice>> {
+                    controllers
+                        .iter_mut()
+                        .map(|c| c.as_mut().and_then(|c| c.choose(model, plan)))
+                        .collect()
+                };
+            // The state and the signs of the last step, for a surprise.
+            let mut before: Option<(State, Vec<Option<Sign>>)> = None;
+            let outcome = loop {
+                let sensed = world.sense();
+                let mut missing = false;
+                for (id, index) in &binding.observed {
+                    match sensed.get(*index).copied().flatten() {
+                        Some(value) => state.set(*id, value),
+                        None => missing = true,
+                    }
                 }
-                _ => chain.push(ChainEntry {
-                    step: steps,
-                    var: model.name(active.var()).to_owned(),
-                    target: active.target(),
-                    actions: chosen()
-                        .map(|(action, sign)| ActionSign {
-                            action: action.to_owned(),
-                            sign,
-                        })
-                        .collect(),
-                    says: explain(model, &choice.proposal),
-                    corrections: 0,
-                }),
+                n_missing += u64::from(missing);
+                if let (Some(after), Some((prev, signs))) = (options.revise_after, before.take())
+                    && let Some(r) = surprise(model, binding, &prev, &state, &signs)
+                {
+                    // The same surprise in the same qualitative state (every relation's active
+                    // region) again: the model, not the world's chance, is wrong there.
+                    let cells: Vec<Option<RegionIdx>> = model
+                        .relations()
+                        .iter()
+                        .map(|rel| rel.active(|v| prev.get(v)))
+                        .collect();
+                    let key = (r.clone(), cells);
+                    let n = match surprises.iter_mut().find(|(s, _)| *s == key) {
+                        Some((_, n)) => {
+                            *n += 1;
+                            *n
+                        }
+                        None => {
+                            surprises.push((key, 1));
+                            1
+                        }
+                    };
+                    if n >= after {
+                        break Err(r);
+                    }
+                }
+                // A value never seen yet has no last value to stand in for it: wait (idle) until
+                // every observed variable has been reported once, within the budget.
+                if binding
+                    .observed
+                    .iter()
+                    .any(|(id, _)| state.get(*id).is_none())
+                {
+                    if steps >= options.max_steps {
+                        break Ok(Outcome::BudgetSpent);
+                    }
+                    world.step(&vec![None; actions.len()]);
+                    steps += 1;
+                    on_step(world, chain.len().checked_sub(1));
+                    continue;
+                }
+                let fresh;
+                let (mut plan, complete) = if options.reuse_plans {
+                    let known = replanner.known(&state);
+                    (known.plan, known.complete)
+                } else {
+                    fresh = planner.plan(goal, &state);
+                    (&fresh, true)
+                };
+                if plan.attained {
+                    break Ok(Outcome::Attained);
+                }
+                if steps >= options.max_steps {
+                    break Ok(Outcome::BudgetSpent);
+                }
+                if world.episode_over() {
+                    break Ok(Outcome::EpisodeOver);
+                }
+                saved.clone_from(&controllers);
+                let mut choices = choose(&mut controllers, plan);
+                // Of a plan known only by its first proposals, a controller's choice stands when
+                // it kept its last proposal (the first that matches, so one among them) or took
+                // the first one with no last choice to keep (Off keeps none); otherwise the whole
+                // plan is needed.
+                let stands = |c: &Option<Choice>, had: &bool| {
+                    c.as_ref().is_some_and(|c| {
+                        c.persisted || options.persistence == Persistence::Off || !had
+                    })
+                };
+                if !complete
+                    && !choices
+                        .iter()
+                        .zip(&had_choice)
+                        .all(|(c, had)| stands(c, had))
+                {
+                    controllers.clone_from(&saved);
+                    plan = replanner.plan(&state);
+                    choices = choose(&mut controllers, plan);
+                }
+                for (had, c) in had_choice.iter_mut().zip(&choices) {
+                    *had = c.is_some();
+                }
+                let signs: Vec<_> = choices.iter().map(|c| c.as_ref().map(|c| c.sign)).collect();
+                let first = choices.iter().flatten().next();
+                if first.is_none() && !plan.blocked.is_empty() && plan.waiting.is_empty() {
+                    why = plan.blocked.iter().map(|b| why_not(model, b)).collect();
+                    break Ok(Outcome::NoPlan);
+                }
+                if let Some(choice) = first {
+                    let active = choice.proposal.active_subgoal(model);
+                    // The actions chosen, by name, compared with the last entry's without building
+                    // a list.
+                    let chosen = || {
+                        actions
+                            .iter()
+                            .zip(&signs)
+                            .filter_map(|(a, s)| Some((model.name((*a)?), (*s)?)))
+                    };
+                    match chain.last_mut() {
+                        // A range and then the tighter target inside it on the same variable, with
+                        // the same actions, is one stretch of behaviour: one entry, named after the
+                        // subgoal that ends it.
+                        Some(entry)
+                            if last_var == Some(active.var())
+                                && entry.actions.len() == chosen().count()
+                                && (entry.actions.iter().zip(chosen())).all(
+                                    |(a, (name, sign))| a.action == name && a.sign == sign,
+                                ) =>
+                        {
+                            entry.target = active.target();
+                        }
+                        _ => chain.push(ChainEntry {
+                            step: steps,
+                            var: model.name(active.var()).to_owned(),
+                            target: active.target(),
+                            actions: chosen()
+                                .map(|(action, sign)| ActionSign {
+                                    action: action.to_owned(),
+                                    sign,
+                                })
+                                .collect(),
+                            says: explain(model, &choice.proposal),
+                            corrections: 0,
+                        }),
+                    }
+                    last_var = Some(active.var());
+                }
+                if options.revise_after.is_some() {
+                    before = Some((state.clone(), signs.clone()));
+                }
+                world.step(&signs);
+                steps += 1;
+                on_step(world, chain.len().checked_sub(1));
+            };
+            match outcome {
+                Ok(outcome) => break 'run outcome,
+                Err(r) => r,
             }
-            last_var = Some(active.var());
+        };
+        let (relation, region, row, sign) = revision;
+        if current.widen(relation, region, &row, sign) {
+            revisions.push(Revision {
+                step: steps,
+                relation,
+                region,
+                row,
+                sign,
+            });
         }
-        world.step(&signs);
-        steps += 1;
-        on_step(world, chain.len().checked_sub(1));
     };
     AgentRun {
         outcome,
@@ -240,7 +325,79 @@ pub fn run<W: World>(
         chain,
         why_not: why,
         n_missing,
+        revisions,
     }
+}
+
+/// A surprise: a relation, its region, a row and the sign seen.
+type Surprise = (RelId, RegionIdx, Vec<Sign>, Sign);
+
+/// A surprise with the qualitative state it was seen in (every relation's active region).
+type SeenIn = (Surprise, Vec<Option<RegionIdx>>);
+
+/// A discrete value that changed against the model: the relation of its change, the region
+/// active before the step, the row the step worked (the actions chosen, the other parents'
+/// signs before it), and the sign seen, where the row does not allow it.
+fn surprise(
+    model: &Model,
+    binding: &Binding,
+    before: &State,
+    after: &State,
+    signs: &[Option<Sign>],
+) -> Option<Surprise> {
+    for (k, _) in &binding.observed {
+        if model.var(*k).kind != qcm_model::VarKind::Discrete {
+            continue;
+        }
+        let (Some(x), Some(y)) = (before.get(*k), after.get(*k)) else {
+            continue;
+        };
+        let seen = Sign::of(y - x);
+        if seen == Sign::Zero {
+            continue;
+        }
+        let Some(change) = model.var(*k).change else {
+            continue;
+        };
+        let (Some(rel), Some(relation)) =
+            (model.relation_id_for(change), model.relation_for(change))
+        else {
+            continue;
+        };
+        let Some(region) = relation.active(|v| before.get(v)) else {
+            continue;
+        };
+        // Only what an action of the robot's brings about is the model's to revise: a change
+        // no action causes (a reflex, a latch, the world's perturbation) is left to the world.
+        if !relation
+            .parents
+            .iter()
+            .any(|p| binding.actions.contains(&Some(*p)))
+        {
+            continue;
+        }
+        let row: Option<Vec<Sign>> = relation
+            .parents
+            .iter()
+            .map(
+                |p| match binding.actions.iter().position(|a| *a == Some(*p)) {
+                    Some(i) => signs.get(i).copied().flatten(),
+                    None => before.get(*p).map(Sign::of),
+                },
+            )
+            .collect();
+        let Some(row) = row else {
+            continue;
+        };
+        if relation
+            .table(region)
+            .and_then(|t| t.eval(&row))
+            .is_some_and(|out| !out.contains(seen))
+        {
+            return Some((rel, region, row, seen));
+        }
+    }
+    None
 }
 
 #[cfg(test)]

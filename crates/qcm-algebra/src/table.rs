@@ -69,6 +69,21 @@ impl TruthTable {
         }
     }
 
+    /// Lets a declared row also give `sign` (a revision: it was seen to). Returns whether the
+    /// row changed; an undeclared row or a wrong arity changes nothing.
+    pub fn widen(&mut self, row: &[Sign], sign: Sign) -> bool {
+        let Some(idx) = self.index(row) else {
+            return false;
+        };
+        match self.rows[idx] {
+            Some(out) if !out.contains(sign) => {
+                self.rows[idx] = Some(out.with(sign));
+                true
+            }
+            _ => false,
+        }
+    }
+
     /// The signs the variable can take for these parent signs; `None` when the row is unknown
     /// or the tuple has the wrong length.
     pub fn eval(&self, row: &[Sign]) -> Option<SignSet> {
@@ -137,6 +152,21 @@ mod tests {
         );
         assert_eq!(table.missing().len(), 8);
         assert_eq!(table.eval(&[Sign::Minus, Sign::Plus]), None);
+    }
+
+    #[test]
+    fn a_widened_row_may_give_the_sign_seen_and_no_longer_yields_alone() {
+        let mut table = TruthTable::new(1).unwrap();
+        table.set(&[Sign::Plus], SignSet::from(Sign::Zero)).unwrap();
+        assert!(table.widen(&[Sign::Plus], Sign::Plus));
+        assert_eq!(table.eval(&[Sign::Plus]), Some("0+".parse().unwrap()));
+        assert!(table.possible(Sign::Plus) == vec![vec![Sign::Plus]]);
+        assert!(table.inverse(Sign::Zero).is_empty());
+        // Nothing to widen: a sign it allows, an undeclared row, a wrong arity.
+        assert!(!table.widen(&[Sign::Plus], Sign::Zero));
+        assert!(!table.widen(&[Sign::Minus], Sign::Plus));
+        assert_eq!(table.eval(&[Sign::Minus]), None);
+        assert!(!table.widen(&[Sign::Plus, Sign::Plus], Sign::Minus));
     }
 
     #[test]

@@ -251,6 +251,24 @@ impl Model {
         &self.relations[id.0]
     }
 
+    /// Revises what a row of a listed region gives: it may also give `sign` (seen to happen
+    /// there, against the table). Returns whether the table changed: not for the
+    /// [`RegionIdx::Otherwise`] table, a row the table does not declare, or a sign it already
+    /// allows.
+    pub fn widen(&mut self, id: RelId, region: RegionIdx, row: &[Sign], sign: Sign) -> bool {
+        let RegionIdx::Listed(i) = region else {
+            return false;
+        };
+        let Some(region) = self
+            .relations
+            .get_mut(id.0)
+            .and_then(|r| r.regions.get_mut(i))
+        else {
+            return false;
+        };
+        region.table.widen(row, sign)
+    }
+
     /// A variable by id.
     pub fn var(&self, id: VarId) -> &Variable {
         &self.variables[id.0]

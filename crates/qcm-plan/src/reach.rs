@@ -161,7 +161,53 @@ impl<'m> Planner<'m> {
                     .iter()
                     .all(|row| self.may_break(relation, faced_region, row, desired, &at))
         });
-        !blocked_once_faced
+        !blocked_once_faced && !self.turn_stops(bearing, relation, desired, state)
+    }
+
+    /// Whether every row that turns `bearing` toward 0 may itself stop the approach (`relation`,
+    /// for `desired`): the turn may move a sign condition of the approach's active region out of
+    /// its set, and with the variable at that sign no row that gives `desired` now gives it
+    /// alone (a turn that presses the bumper against what the robot has just turned free of,
+    /// as a model revised while running learns). Facing would only undo itself, so the approach
+    /// goes on at the bearing it has.
+    fn turn_stops(
+        &self,
+        bearing: VarId,
+        relation: &Relation,
+        desired: Sign,
+        state: &Walk<'_>,
+    ) -> bool {
+        let Some(now) = state.get(bearing) else {
+            return false;
+        };
+        let Some(turn) = self
+            .model
+            .var(bearing)
+            .change
+            .and_then(|c| self.model.relation_for(c))
+        else {
+            return false;
+        };
+        let turns = turn
+            .active(|k| state.get(k))
+            .and_then(|r| turn.table(r))
+            .map(|t| t.inverse(Sign::of(-wrap_deg(now))))
+            .unwrap_or_default();
+        let Some(region) = relation.active(|k| state.get(k)) else {
+            return false;
+        };
+        let approach = relation
+            .table(region)
+            .map(|t| t.inverse(desired))
+            .unwrap_or_default();
+        !turns.is_empty()
+            && turns.iter().all(|row| {
+                self.undoes(relation, region, turn, row, state, |moved| {
+                    approach
+                        .iter()
+                        .all(|a| !self.goes_on(relation, a, desired, moved, state))
+                })
+            })
     }
 
     /// The largest bearing, in degrees, at which the region that `via` enters holds, when it
@@ -288,6 +334,22 @@ impl<'m> Planner<'m> {
         desired: Sign,
         state: &Walk<'_>,
     ) -> bool {
+        self.undoes(relation, region, relation, row, state, |moved| {
+            !self.goes_on(relation, row, desired, moved, state)
+        })
+    }
+
+    /// Whether working `row` of `by` may move a variable of a sign condition of `region` (of
+    /// `relation`) out of the condition's set, to a sign for which `stops` holds.
+    fn undoes(
+        &self,
+        relation: &Relation,
+        region: RegionIdx,
+        by: &Relation,
+        row: &[Sign],
+        state: &Walk<'_>,
+        stops: impl Fn((VarId, Sign)) -> bool,
+    ) -> bool {
         let RegionIdx::Listed(i) = region else {
             return false;
         };
@@ -299,7 +361,7 @@ impl<'m> Planner<'m> {
                 let (Condition::SignIn(signs), Some(x)) = (condition, state.get(*k)) else {
                     return false;
                 };
-                let Some(outputs) = self.effect(*k, relation, row, state) else {
+                let Some(outputs) = self.effect(*k, by, row, state) else {
                     return false;
                 };
                 // A change that would take the variable out of its own domain does not happen.
@@ -310,7 +372,7 @@ impl<'m> Planner<'m> {
                     s != Sign::Zero
                         && domain.contains(next)
                         && !signs.contains(next)
-                        && !self.goes_on(relation, row, desired, (*k, next), state)
+                        && stops((*k, next))
                 })
             })
     }

@@ -34,6 +34,7 @@ fn setup(scenario: &Scenario) -> Option<(RobotWorld, Binding, AgentOptions)> {
             ..PlanOptions::default()
         },
         persistence: control.persistence,
+        revise_after: (control.revise_after > 0).then_some(control.revise_after),
         max_steps: spec.max_steps,
         reuse_plans: true,
     };

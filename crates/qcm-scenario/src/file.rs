@@ -162,6 +162,11 @@ pub struct ControlSpec {
     /// than this (default 0: as finely as one control step can turn). With noisy bearings, about
     /// twice the noise's standard deviation keeps the robot from correcting on noise.
     pub face_floor_deg: f64,
+    /// Revising the model as it runs (default 2): a change of a discrete value that an action
+    /// brought about where the model's row says it cannot, seen this many times in the same
+    /// qualitative state, lets that row give it (see `qcm_agent::AgentOptions::revise_after`);
+    /// 0 never revises.
+    pub revise_after: u32,
 }
 
 impl Default for ControlSpec {
@@ -172,6 +177,7 @@ impl Default for ControlSpec {
             anti_orbit_deg: None,
             reach: true,
             face_floor_deg: 0.0,
+            revise_after: 2,
         }
     }
 }

@@ -92,6 +92,12 @@ pub fn summary(report: &Report) -> String {
     for (idx, p) in report.plan.iter().enumerate() {
         let _ = writeln!(out, "  {}. {p}", idx + 1);
     }
+    if !report.revisions.is_empty() {
+        let _ = writeln!(out, "\nmodel revised while running:");
+        for r in &report.revisions {
+            let _ = writeln!(out, "  {r}");
+        }
+    }
     if !report.why_not.is_empty() {
         let _ = writeln!(out, "\nno plan, because:");
         for w in &report.why_not {

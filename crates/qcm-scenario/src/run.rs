@@ -218,6 +218,10 @@ pub struct Report {
     pub plan: Vec<String>,
     /// When there is no plan: why, one line per blocked branch.
     pub why_not: Vec<String>,
+    /// The rows of the model revised while running (see `ControlSpec::revise_after`), one line
+    /// each, in order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub revisions: Vec<String>,
 }
 
 /// One sample of the run, for drawing.
@@ -256,6 +260,7 @@ fn agent_options(scenario: &Scenario, step_s: f64) -> AgentOptions {
             ..PlanOptions::default()
         },
         persistence: control.persistence,
+        revise_after: (control.revise_after > 0).then_some(control.revise_after),
         max_steps: scenario.file.spec.max_steps,
         reuse_plans: true,
     }
@@ -270,6 +275,32 @@ fn report_of(
     reference_steps: Option<u64>,
 ) -> (Report, Vec<usize>) {
     let folded = fold_corrections(&done.chain);
+    let model = &scenario.model;
+    let revisions = done
+        .revisions
+        .iter()
+        .map(|r| {
+            let relation = model.relation(r.relation);
+            let row: Vec<String> = relation
+                .parents
+                .iter()
+                .zip(&r.row)
+                .map(|(p, s)| format!("{} = {s}", model.name(*p)))
+                .collect();
+            let region = match r.region {
+                qcm_model::RegionIdx::Listed(i) => format!("region {}", i + 1),
+                qcm_model::RegionIdx::Otherwise => "otherwise".to_owned(),
+            };
+            format!(
+                "after step {}: {} may be {} under {} in its {region} (seen {} times in one state where the model said it cannot)",
+                r.step,
+                model.name(relation.target),
+                r.sign,
+                row.join(", "),
+                scenario.file.spec.control.revise_after,
+            )
+        })
+        .collect();
     let report = Report {
         scenario: scenario.file.spec.name.clone(),
         model: scenario.model.name.clone(),
@@ -282,6 +313,7 @@ fn report_of(
         chain: folded.entries,
         full_chain: done.chain,
         why_not: done.why_not,
+        revisions,
     };
     (report, folded.entry_of)
 }
