@@ -126,10 +126,14 @@ pub fn run<W: World>(
     if plan_options.step_s.is_none() {
         plan_options.step_s = Some(world.step_s());
     }
-    // The model as revised so far, and the surprises seen with how often.
-    let mut current = model.clone();
+    // The model as revised so far (copied at the first revision), and the surprises seen with
+    // how often.
+    let mut current = std::borrow::Cow::Borrowed(model);
     let mut surprises: Vec<(SeenIn, u32)> = Vec::new();
     let mut revisions = Vec::new();
+    // The state and the signs of the last step (buffers kept from step to step).
+    let mut prev = State::from_fn(model, |_| None);
+    let mut prev_signs: Vec<Option<Sign>> = Vec::new();
     let actions: Vec<Option<VarId>> = binding.actions.clone();
     let mut controllers: Vec<Option<Controller>> = actions
         .iter()
@@ -148,7 +152,7 @@ pub fn run<W: World>(
     let mut why = Vec::new();
     let outcome = 'run: loop {
         let revision = {
-            let model = &current;
+            let model: &Model = &current;
             let planner = Planner::with_options(model, plan_options);
             let mut replanner = Replanner::new(&planner, goal);
             let choose =
@@ -158,8 +162,8 @@ pub fn run<W: World>(
                         .map(|c| c.as_mut().and_then(|c| c.choose(model, plan)))
                         .collect()
                 };
-            // The state and the signs of the last step, for a surprise.
-            let mut before: Option<(State, Vec<Option<Sign>>)> = None;
+            // Whether the last step's state and signs are held, for a surprise.
+            let mut stepped = false;
             let outcome = loop {
                 let sensed = world.sense();
                 let mut missing = false;
@@ -170,8 +174,9 @@ pub fn run<W: World>(
                     }
                 }
                 n_missing += u64::from(missing);
-                if let (Some(after), Some((prev, signs))) = (options.revise_after, before.take())
-                    && let Some(r) = surprise(model, binding, &prev, &state, &signs)
+                if let Some(after) = options.revise_after
+                    && std::mem::take(&mut stepped)
+                    && let Some(r) = surprise(model, binding, &prev, &state, &prev_signs)
                 {
                     // The same surprise in the same qualitative state (every relation's active
                     // region) again: the model, not the world's chance, is wrong there.
@@ -297,7 +302,9 @@ pub fn run<W: World>(
                     last_var = Some(active.var());
                 }
                 if options.revise_after.is_some() {
-                    before = Some((state.clone(), signs.clone()));
+                    prev.clone_from(&state);
+                    prev_signs.clone_from(&signs);
+                    stepped = true;
                 }
                 world.step(&signs);
                 steps += 1;
@@ -309,7 +316,7 @@ pub fn run<W: World>(
             }
         };
         let (relation, region, row, sign) = revision;
-        if current.widen(relation, region, &row, sign) {
+        if current.to_mut().widen(relation, region, &row, sign) {
             revisions.push(Revision {
                 step: steps,
                 relation,

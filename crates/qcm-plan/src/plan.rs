@@ -10,9 +10,23 @@ use crate::goal::{Subgoal, Target};
 use crate::replan::Guard;
 
 /// Current values of the observed variables, indexed by [`VarId::index`].
-#[derive(Debug, Clone, PartialEq, Default)]
+#[derive(Debug, PartialEq, Default)]
 pub struct State {
     values: Vec<Option<f64>>,
+}
+
+impl Clone for State {
+    fn clone(&self) -> State {
+        State {
+            values: self.values.clone(),
+        }
+    }
+
+    /// Copies into the values already held, without allocating (a loop that keeps the last
+    /// step's state does so every step).
+    fn clone_from(&mut self, source: &State) {
+        self.values.clone_from(&source.values);
+    }
 }
 
 impl State {
