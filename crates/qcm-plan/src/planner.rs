@@ -376,11 +376,23 @@ impl<'m> Planner<'m> {
             return;
         };
         // A learned event is sought where it was seen to happen: in its region but short of
-        // the middle of where its events happened, the state moves there first.
+        // the middle of where its events happened, the state moves there first; but not back
+        // along a value that every row bringing the event about moves away from there (a turn
+        // that frees the bumper turns the bearing out of the middle, and would be pulled back
+        // every step).
         if let Some(core) = self.core(rel_id, region)
             && relation.table(region).is_some_and(|t| t.can_yield(sign))
         {
-            let unmet = unmet_in(core, |k| state.get(k));
+            let yielding = relation
+                .table(region)
+                .map(|t| t.inverse(sign))
+                .unwrap_or_default();
+            let unmet: Vec<_> = unmet_in(core, |k| state.get(k))
+                .into_iter()
+                .filter(|(k, condition)| {
+                    !self.moves_away(*k, condition, relation, &yielding, state)
+                })
+                .collect();
             if !unmet.is_empty() {
                 let via = Via::Context {
                     relation: rel_id,
@@ -624,6 +636,34 @@ impl<'m> Planner<'m> {
         self.options
             .step_s
             .map_or(0.0, |dt| fastest_rate(self.model, var) * dt)
+    }
+
+    /// Whether every one of `rows` (of `relation`) moves `k` away from the range of `condition`
+    /// where the state is (below it and moving down, or above it and moving up); `false` when
+    /// there is no row, or one leaves `k` be or may move it toward the range.
+    fn moves_away(
+        &self,
+        k: VarId,
+        condition: &Condition,
+        relation: &Relation,
+        rows: &[Vec<Sign>],
+        state: &Walk<'_>,
+    ) -> bool {
+        let (Condition::InRange(range), Some(x)) = (condition, state.get(k)) else {
+            return false;
+        };
+        let away = if x < range.min() {
+            Sign::Minus
+        } else if x > range.max() {
+            Sign::Plus
+        } else {
+            return false;
+        };
+        !rows.is_empty()
+            && rows.iter().all(|row| {
+                self.effect(k, relation, row, state)
+                    .is_some_and(|moves| moves == SignSet::from(away))
+            })
     }
 
     /// The narrowed conditions of a learned event region ([`Planner::cores`]), if it has any.
