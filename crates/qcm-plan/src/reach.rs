@@ -18,8 +18,9 @@ impl<'m> Planner<'m> {
     ///
     /// Facing is skipped where the approach itself may undo a sign condition of the region it
     /// works in (the change relation of that condition's variable, for the approach's row, may
-    /// move it out of the condition): near what blocks the way, turning to face would only turn
-    /// back into it, so the approach goes on at the bearing it has and slides along.
+    /// move it out of the condition), or where every turn toward the target may itself undo one
+    /// ([`Self::pays_to_face`]): near what blocks the way, turning to face would only turn back
+    /// into it, so the approach goes on at the bearing it has and slides along.
     pub(crate) fn face_first(
         &self,
         chain: &mut Vec<Link>,
@@ -130,7 +131,8 @@ impl<'m> Planner<'m> {
     }
 
     /// Whether turning `bearing` to face pays before decreasing the distance whose change is
-    /// `change`. A function of the state alone.
+    /// `change`: once faced, the approach can go on, and the turn itself does not stop it. A
+    /// function of the state alone.
     pub(crate) fn pays_to_face(&self, bearing: VarId, change: VarId, state: &State) -> bool {
         let desired = Sign::Minus;
         let Some(relation) = self.model.relation_for(change) else {
