@@ -129,7 +129,7 @@ pub fn run<W: World>(
     // The model as revised so far (copied at the first revision), and the surprises seen with
     // how often.
     let mut current = std::borrow::Cow::Borrowed(model);
-    let mut surprises: Vec<(SeenIn, u32)> = Vec::new();
+    let mut surprises = Surprises::default();
     let mut revisions = Vec::new();
     // The state and the signs of the last step (buffers kept from step to step).
     let mut prev = State::from_fn(model, |_| None);
@@ -177,28 +177,9 @@ pub fn run<W: World>(
                 if let Some(after) = options.revise_after
                     && std::mem::take(&mut stepped)
                     && let Some(r) = surprise(model, binding, &prev, &state, &prev_signs)
+                    && surprises.count(model, &prev, &r) >= after
                 {
-                    // The same surprise in the same qualitative state (every relation's active
-                    // region) again: the model, not the world's chance, is wrong there.
-                    let cells: Vec<Option<RegionIdx>> = model
-                        .relations()
-                        .iter()
-                        .map(|rel| rel.active(|v| prev.get(v)))
-                        .collect();
-                    let key = (r.clone(), cells);
-                    let n = match surprises.iter_mut().find(|(s, _)| *s == key) {
-                        Some((_, n)) => {
-                            *n += 1;
-                            *n
-                        }
-                        None => {
-                            surprises.push((key, 1));
-                            1
-                        }
-                    };
-                    if n >= after {
-                        break Err(r);
-                    }
+                    break Err(r);
                 }
                 // A value never seen yet has no last value to stand in for it: wait (idle) until
                 // every observed variable has been reported once, within the budget.
@@ -339,8 +320,37 @@ pub fn run<W: World>(
 /// A surprise: a relation, its region, a row and the sign seen.
 type Surprise = (RelId, RegionIdx, Vec<Sign>, Sign);
 
-/// A surprise with the qualitative state it was seen in (every relation's active region).
+/// The surprises of a run, each with the qualitative state it was seen in (every relation's
+/// active region), and how often.
+#[derive(Default)]
+struct Surprises(Vec<(SeenIn, u32)>);
+
+/// A surprise with the qualitative state it was seen in.
 type SeenIn = (Surprise, Vec<Option<RegionIdx>>);
+
+impl Surprises {
+    /// Counts `surprise`, seen from the state `before`; returns how often it has now been seen
+    /// in that qualitative state. The same surprise in the same state again: the model, not the
+    /// world's chance, is wrong there.
+    fn count(&mut self, model: &Model, before: &State, surprise: &Surprise) -> u32 {
+        let cells: Vec<Option<RegionIdx>> = model
+            .relations()
+            .iter()
+            .map(|rel| rel.active(|v| before.get(v)))
+            .collect();
+        let key = (surprise.clone(), cells);
+        match self.0.iter_mut().find(|(seen, _)| *seen == key) {
+            Some((_, n)) => {
+                *n += 1;
+                *n
+            }
+            None => {
+                self.0.push((key, 1));
+                1
+            }
+        }
+    }
+}
 
 /// A discrete value that changed against the model: the relation of its change, the region
 /// active before the step, the row the step worked (the actions chosen, the other parents'

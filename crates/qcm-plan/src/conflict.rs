@@ -12,12 +12,7 @@ impl<'m> Planner<'m> {
     /// Whether the model can change `var` with this sign at all: some table of its change
     /// relation yields it.
     pub(crate) fn can_change(&self, var: VarId, sign: Sign) -> bool {
-        let Some(relation) = self
-            .model
-            .var(var)
-            .change
-            .and_then(|c| self.model.relation_for(c))
-        else {
+        let Some(relation) = self.change_relation(var) else {
             return false;
         };
         relation.regions.iter().any(|r| r.table.can_yield(sign))

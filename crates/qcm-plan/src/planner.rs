@@ -380,18 +380,16 @@ impl<'m> Planner<'m> {
         // along a value that every row bringing the event about moves away from there (a turn
         // that frees the bumper turns the bearing out of the middle, and would be pulled back
         // every step).
+        let mut rows = relation
+            .table(region)
+            .map(|t| t.inverse(sign))
+            .unwrap_or_default();
         if let Some(core) = self.core(rel_id, region)
-            && relation.table(region).is_some_and(|t| t.can_yield(sign))
+            && !rows.is_empty()
         {
-            let yielding = relation
-                .table(region)
-                .map(|t| t.inverse(sign))
-                .unwrap_or_default();
             let unmet: Vec<_> = unmet_in(core, |k| state.get(k))
                 .into_iter()
-                .filter(|(k, condition)| {
-                    !self.moves_away(*k, condition, relation, &yielding, state)
-                })
+                .filter(|(k, condition)| !self.moves_away(*k, condition, relation, &rows, state))
                 .collect();
             if !unmet.is_empty() {
                 let via = Via::Context {
@@ -402,10 +400,6 @@ impl<'m> Planner<'m> {
                 return;
             }
         }
-        let mut rows = relation
-            .table(region)
-            .map(|t| t.inverse(sign))
-            .unwrap_or_default();
         if rows.len() > 1 {
             // The row that gets furthest first (see `rooms`). A stable sort keeps the table's
             // order among equals.
@@ -630,12 +624,15 @@ impl<'m> Planner<'m> {
         self.pursue(chain, &unmet, via, state, plan);
     }
 
+    /// The relation of `var`'s change, where the model has one.
+    pub(crate) fn change_relation(&self, var: VarId) -> Option<&'m Relation> {
+        self.model.relation_for(self.model.var(var).change?)
+    }
+
     /// How far `var` moves in one control step at its fastest declared rate (0 without
     /// [`PlanOptions::step_s`]).
     fn step_of(&self, var: VarId) -> f64 {
-        self.options
-            .step_s
-            .map_or(0.0, |dt| fastest_rate(self.model, var) * dt)
+        step_of(self.model, self.options.step_s, var)
     }
 
     /// Whether every one of `rows` (of `relation`) moves `k` away from the range of `condition`
@@ -793,7 +790,7 @@ fn event_core(model: &Model, region: &Region, step_s: Option<f64>) -> Option<Con
             if lo >= hi || (model.var(*k).angle && hi - lo > 180.0) {
                 return (*k, *condition);
             }
-            let floor = step_s.map_or(0.0, |dt| 2.0 * fastest_rate(model, *k) * dt);
+            let floor = 2.0 * step_of(model, step_s, *k);
             let quarter = (hi - lo) / 4.0;
             let (lo, hi) = if 2.0 * quarter > floor {
                 (lo + quarter, hi - quarter)
@@ -818,6 +815,12 @@ fn event_core(model: &Model, region: &Region, step_s: Option<f64>) -> Option<Con
         })
         .collect();
     narrowed.then_some(conditions)
+}
+
+/// How far `var` moves in one control step of `step_s` at its fastest declared rate (0 without
+/// a step).
+fn step_of(model: &Model, step_s: Option<f64>, var: VarId) -> f64 {
+    step_s.map_or(0.0, |dt| fastest_rate(model, var) * dt)
 }
 
 /// The fastest rate declared for any row of `var`'s change, anywhere (0 when none is).

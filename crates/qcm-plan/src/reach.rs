@@ -182,12 +182,7 @@ impl<'m> Planner<'m> {
         let Some(now) = state.get(bearing) else {
             return false;
         };
-        let Some(turn) = self
-            .model
-            .var(bearing)
-            .change
-            .and_then(|c| self.model.relation_for(c))
-        else {
+        let Some(turn) = self.change_relation(bearing) else {
             return false;
         };
         let turns = turn
@@ -259,7 +254,7 @@ impl<'m> Planner<'m> {
         state: &Walk<'_>,
     ) -> Option<Vec<(VarId, f64)>> {
         let now = wrap_deg(state.get(bearing)?);
-        let relation = self.model.relation_for(self.model.var(bearing).change?)?;
+        let relation = self.change_relation(bearing)?;
         let RegionIdx::Listed(i) = relation.active(|k| state.get(k))? else {
             return None;
         };
@@ -276,10 +271,7 @@ impl<'m> Planner<'m> {
         let seconds = now.abs() / rate;
         let mut faced = Vec::with_capacity(needed.len() + 1);
         for &k in needed {
-            let (Some(x), Some(change)) = (state.get(k), self.model.var(k).change) else {
-                continue;
-            };
-            let Some(r) = self.model.relation_for(change) else {
+            let (Some(x), Some(r)) = (state.get(k), self.change_relation(k)) else {
                 continue;
             };
             let Some(RegionIdx::Listed(j)) = r.active(|v| state.get(v)) else {
@@ -311,7 +303,7 @@ impl<'m> Planner<'m> {
     /// declared rates of the active region: the finest step a sign control can make.
     pub(crate) fn step_turn(&self, var: VarId, state: &Walk<'_>) -> Option<f64> {
         let step_s = self.options.step_s?;
-        let relation = self.model.relation_for(self.model.var(var).change?)?;
+        let relation = self.change_relation(var)?;
         let RegionIdx::Listed(i) = relation.active(|k| state.get(k))? else {
             return None;
         };
@@ -418,18 +410,13 @@ impl<'m> Planner<'m> {
         if effect == SignSet::from(Sign::Zero) {
             return 0.0;
         }
-        let rate = self
-            .model
-            .var(k)
-            .change
-            .and_then(|c| self.model.relation_for(c))
-            .and_then(|r| {
-                let RegionIdx::Listed(i) = r.active(|v| state.get(v))? else {
-                    return None;
-                };
-                let sub = row_for(r, relation, row);
-                r.regions[i].rate(&sub?)
-            });
+        let rate = self.change_relation(k).and_then(|r| {
+            let RegionIdx::Listed(i) = r.active(|v| state.get(v))? else {
+                return None;
+            };
+            let sub = row_for(r, relation, row);
+            r.regions[i].rate(&sub?)
+        });
         rate.map_or(f64::INFINITY, |r| r.per_s)
     }
 
@@ -443,7 +430,7 @@ impl<'m> Planner<'m> {
         row: &[Sign],
         state: &Walk<'_>,
     ) -> Option<SignSet> {
-        let r = self.model.relation_for(self.model.var(k).change?)?;
+        let r = self.change_relation(k)?;
         let sub = row_for(r, relation, row);
         r.table(r.active(|v| state.get(v))?)?.eval(&sub?)
     }
