@@ -574,7 +574,9 @@ fn relation(
         .map(|l| LandmarkSpec {
             var: name(l.var),
             value: round6(l.value),
-            error: round6(l.error),
+            // A border read through a noisy sensor is known no better than the noise: samples
+            // within about twice its deviation of the border land on either side.
+            error: round6(l.error.max(LANDMARK_NOISE_SIGMAS * data.noise[l.var])),
         })
         .collect();
     let target_name = format!("d_{}", name(target));
@@ -596,6 +598,10 @@ fn relation(
     };
     (relation, report)
 }
+
+/// A landmark's stated uncertainty is at least this many standard deviations of its variable's
+/// sensor noise.
+const LANDMARK_NOISE_SIGMAS: f64 = 2.0;
 
 /// Rounds for a readable, stable file: landmarks to 1e-6.
 fn round6(x: f64) -> f64 {

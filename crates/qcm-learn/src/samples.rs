@@ -39,6 +39,12 @@ pub struct Samples {
     pub episode: Vec<u32>,
     /// Episodes in the trace.
     pub n_episodes: usize,
+    /// `noise[j]`: the standard deviation of observed variable `j`'s sensor noise, estimated
+    /// from the spread of its second differences while the actions stay the same (0 for a
+    /// discrete variable, and about 0 for an exact sensor). The estimate assumes a value that
+    /// moves smoothly from step to step, as a robot's do; a trace of unrelated one-step
+    /// episodes has no second differences and reads as exact.
+    pub noise: Vec<f64>,
 }
 
 impl Samples {
@@ -114,29 +120,28 @@ pub fn samples(
         repeat: Vec::new(),
         jump: Vec::new(),
         episode: Vec::new(),
+        noise: Vec::new(),
         observed,
         actions,
         n_episodes: trace.episodes.len(),
     };
     let step_s = trace.step_s.filter(|s| *s > 0.0).unwrap_or(1.0);
     let tuple_of = |row: &[f64]| SignTuples::number(act_cols.iter().map(|&c| Sign::of(row[c])));
-    // Each continuous value's sensor noise, for the band within which a slope is zero.
-    let sigma: Vec<f64> = if window > 1 {
-        obs_cols
-            .iter()
-            .zip(&out.observed)
-            .map(|(&c, &id)| {
-                let var = model.var(id);
-                if var.kind == VarKind::Discrete {
-                    0.0
-                } else {
-                    noise_sigma(trace, c, var.angle, &tuple_of)
-                }
-            })
-            .collect()
-    } else {
-        vec![0.0; obs_cols.len()]
-    };
+    // Each continuous value's sensor noise: the band within which a slope is zero, and the
+    // least uncertainty of a landmark on it.
+    out.noise = obs_cols
+        .iter()
+        .zip(&out.observed)
+        .map(|(&c, &id)| {
+            let var = model.var(id);
+            if var.kind == VarKind::Discrete {
+                0.0
+            } else {
+                noise_sigma(trace, c, var.angle, &tuple_of)
+            }
+        })
+        .collect();
+    let sigma = out.noise.clone();
     for (e, episode) in trace.episodes.iter().enumerate() {
         let first = out.tuple.len();
         for (k, pair) in episode.windows(2).enumerate() {

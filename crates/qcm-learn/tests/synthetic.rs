@@ -844,3 +844,52 @@ fn a_window_reads_the_sign_of_a_motion_smaller_than_the_sensor_noise() {
         ["-", "0", "+"].map(str::to_owned)
     );
 }
+
+const DRIVEN_BLUR: &str = r#"(name: "driven_blur", actions: [(name: "u"), (name: "v")],
+    states: [(name: "c", min: -1.0, max: 1.0), (name: "y", min: -100.0, max: 100.0)])"#;
+
+#[test]
+fn a_landmark_crossed_along_a_noisy_trajectory_states_at_least_the_sensor_noise() {
+    // The agent moves c with v (0.003 a step) and pushes y with u: y follows u where c < 0.3
+    // and goes against it above. The sensor reads c with noise (sigma 0.02). Unlike i.i.d.
+    // samples, the steps of a trajectory come in runs that cross the border slowly, so the
+    // border looks sharper than the sensor can tell; the stated uncertainty must still cover
+    // the error, and the learner must have estimated the noise it covers it with.
+    let sigma = 0.02;
+    for seed in [3, 5, 7, 11] {
+        let mut rng = Rng(seed);
+        let mut trace = Trace::new(vec!["u".into(), "v".into(), "c".into(), "y".into()]);
+        for _ in 0..40 {
+            trace.start_episode();
+            let (mut c, mut y) = (rng.range(-1.0, 1.0), 0.0);
+            let (mut u, mut v) = (0.0, 0.0);
+            for step in 0..600 {
+                if step % 30 == 0 {
+                    (u, v) = (rng.sign(), rng.sign());
+                }
+                trace.push(vec![u, v, (c + gauss(&mut rng, sigma)).clamp(-1.0, 1.0), y]);
+                y += if c < 0.3 { 0.01 * u } else { -0.01 * u };
+                c = (c + 0.003 * v).clamp(-1.0, 1.0);
+            }
+        }
+        let learned =
+            learn(&schema(DRIVEN_BLUR), &trace, &LearnOptions::default()).expect("learns");
+        let d_y = relation(&learned, "d_y");
+        let mark = d_y
+            .landmarks
+            .iter()
+            .filter(|l| l.var == "c")
+            .min_by(|a, b| (a.value - 0.3).abs().total_cmp(&(b.value - 0.3).abs()))
+            .unwrap_or_else(|| panic!("seed {seed}: no landmark on c: {:#?}", d_y.landmarks));
+        assert!(
+            (mark.value - 0.3).abs() <= mark.error,
+            "seed {seed}: the stated uncertainty {} does not cover the error {}",
+            mark.error,
+            (mark.value - 0.3).abs()
+        );
+        assert!(
+            (1.5 * sigma..=4.0 * sigma).contains(&mark.error),
+            "seed {seed}: {mark:?}"
+        );
+    }
+}

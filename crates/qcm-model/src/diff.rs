@@ -18,6 +18,23 @@ pub struct LandmarkMatch {
     pub a: f64,
     /// The nearest landmark in the second model, if it has any on this variable.
     pub b: Option<f64>,
+    /// The uncertainty the first model states for its landmark (a learned model does).
+    pub a_error: Option<f64>,
+    /// The uncertainty the second model states for the nearest landmark.
+    pub b_error: Option<f64>,
+}
+
+impl LandmarkMatch {
+    /// Whether the two landmarks lie within the uncertainty their models state (summed, as
+    /// two estimates of one border): `None` when unmatched or neither model states one.
+    pub fn within_error(&self) -> Option<bool> {
+        let b = self.b?;
+        let tolerance = match (self.a_error, self.b_error) {
+            (None, None) => return None,
+            (ea, eb) => ea.unwrap_or(0.0) + eb.unwrap_or(0.0),
+        };
+        Some((self.a - b).abs() <= tolerance)
+    }
 }
 
 /// What differs between two models, and how much agrees.
@@ -66,6 +83,19 @@ impl fmt::Display for ModelDiff {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
         for line in &self.lines {
             writeln!(f, "{line}")?;
+        }
+        let judged: Vec<bool> = self
+            .landmarks
+            .iter()
+            .filter_map(|m| m.within_error())
+            .collect();
+        if !judged.is_empty() {
+            writeln!(
+                f,
+                "landmarks: {}/{} matched within their stated uncertainty",
+                judged.iter().filter(|w| **w).count(),
+                judged.len()
+            )?;
         }
         writeln!(
             f,
@@ -134,9 +164,16 @@ pub fn diff(a: &Model, b: &Model) -> ModelDiff {
                     .iter()
                     .copied()
                     .min_by(|p, q| (p - x).abs().total_cmp(&(q - x).abs()));
+                let (a_error, b_error) = (
+                    stated_error(ra, va, x),
+                    nearest.and_then(|y| stated_error(rb, vb, y)),
+                );
+                let stated = |e: Option<f64>| e.map(|e| format!(" +- {e}")).unwrap_or_default();
                 match nearest {
                     Some(y) => d.lines.push(format!(
-                        "  {target}: landmark {var} {x} ~ {y} (off by {:.3})",
+                        "  {target}: landmark {var} {x}{} ~ {y}{} (off by {:.3})",
+                        stated(a_error),
+                        stated(b_error),
                         (x - y).abs()
                     )),
                     None => d
@@ -148,12 +185,24 @@ pub fn diff(a: &Model, b: &Model) -> ModelDiff {
                     var: var.clone(),
                     a: x,
                     b: nearest,
+                    a_error,
+                    b_error,
                 });
             }
         }
         compare_rows(a, ra, b, rb, &mut d);
     }
     d
+}
+
+/// The uncertainty a relation states for its landmark at `x` on `var` (the nearest of its
+/// learned landmarks there, within a rounding of the value).
+fn stated_error(r: &Relation, var: VarId, x: f64) -> Option<f64> {
+    r.landmarks
+        .iter()
+        .filter(|l| l.var == var && (l.value - x).abs() <= 1e-9 * x.abs().max(1.0))
+        .map(|l| l.error)
+        .next()
 }
 
 /// The finite landmarks a relation uses on one variable, excluding the variable's domain bounds.
@@ -285,5 +334,54 @@ fn compare_rows(a: &Model, ra: &Relation, b: &Model, rb: &Relation, d: &mut Mode
                 ));
             }
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A one-variable model whose relation turns at `at`, stating `error` when given.
+    fn turning_at(at: f64, error: Option<f64>) -> Model {
+        let landmarks = error
+            .map(|e| format!("landmarks: [(var: \"x\", value: {at}, error: {e})],"))
+            .unwrap_or_default();
+        let text = format!(
+            r#"(name: "m", actions: [(name: "u")], states: [(name: "x", min: -1.0, max: 1.0)],
+            relations: [(target: "d_x", parents: ["u"], {landmarks} regions: [
+                (when: [("x", In(-1.0, {at}))], table: {{"-": "-", "0": "0", "+": "+"}}),
+                (when: [("x", In({at}, 1.0))], table: {{"-": "+", "0": "0", "+": "-"}}),
+            ])])"#
+        );
+        crate::load_str(&text, "m.ron").expect("model loads")
+    }
+
+    #[test]
+    fn landmarks_are_judged_against_the_uncertainty_both_models_state() {
+        let reference = turning_at(0.30, None);
+        let close = turning_at(0.33, Some(0.05));
+        let far = turning_at(0.39, Some(0.05));
+        let d = diff(&reference, &close);
+        let [m] = &d.landmarks[..] else {
+            panic!("one landmark: {d}")
+        };
+        assert_eq!(
+            (m.a_error, m.b_error, m.within_error()),
+            (None, Some(0.05), Some(true))
+        );
+        let d = diff(&reference, &far);
+        assert_eq!(d.landmarks[0].within_error(), Some(false));
+        assert!(
+            d.to_string()
+                .contains("landmarks: 0/1 matched within their stated uncertainty"),
+            "{d}"
+        );
+        // Two estimates of one border: their uncertainties add up (0.09 apart, 0.05 each).
+        let learned = turning_at(0.30, Some(0.05));
+        assert_eq!(diff(&learned, &far).landmarks[0].within_error(), Some(true));
+        // Neither states one: not judged, and no summary line.
+        let d = diff(&reference, &turning_at(0.4, None));
+        assert_eq!(d.landmarks[0].within_error(), None);
+        assert!(!d.to_string().contains("stated uncertainty"), "{d}");
     }
 }

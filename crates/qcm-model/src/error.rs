@@ -288,4 +288,15 @@ pub enum ModelErrorKind {
         /// The row as written.
         row: String,
     },
+    /// A learned landmark whose value or uncertainty is not a finite number (the uncertainty
+    /// also >= 0).
+    #[error(
+        "relation `{relation}` has a bad landmark on `{var}`: `value` must be a finite number and `error` a finite number >= 0"
+    )]
+    InvalidLandmark {
+        /// The relation's target.
+        relation: String,
+        /// The landmark's variable.
+        var: String,
+    },
 }

@@ -52,6 +52,6 @@ pub use diff::{LandmarkMatch, ModelDiff, diff};
 pub use error::{Location, ModelError, ModelErrorKind, ModelErrors};
 pub use load::{load_file, load_str, locate_declaration, parse_spec};
 pub use model::{
-    Model, Rate, Region, RegionIdx, RelId, Relation, VarId, VarKind, Variable, wrap_deg,
+    Landmark, Model, Rate, Region, RegionIdx, RelId, Relation, VarId, VarKind, Variable, wrap_deg,
 };
 pub use validate::UNKNOWN;

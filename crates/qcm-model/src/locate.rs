@@ -26,6 +26,8 @@ pub(crate) enum Detail {
     LiteralNth(String, usize),
     /// The value of a field of the item (`min`, `args`, `parents`).
     Field(&'static str),
+    /// An item of a list field of the item, by index (a relation's `landmarks`).
+    FieldItem(&'static str, usize),
     /// The `when` of a region, by index.
     Region(usize),
     /// The `nth` writing of a string after a region's `when`.
@@ -119,6 +121,9 @@ pub(crate) fn locate(ron: &RonText<'_>, source: &str, site: &Site) -> Option<Spa
         Detail::Literal(text) => str_in(item.clone(), text, 0, false).map(span_of),
         Detail::LiteralNth(text, nth) => str_in(item.clone(), text, *nth, false).map(span_of),
         Detail::Field(name) => field_in(item.start, name),
+        Detail::FieldItem(name, idx) => ron
+            .field(bytes(item.clone()), name)
+            .and_then(|f| ron.item(f.value, *idx)),
         Detail::Region(idx) => region(*idx).and_then(|k| field_in(k, "when")),
         Detail::RegionLiteral(idx, text, nth) => region(*idx)
             .and_then(|k| str_in(k..item.end, text, *nth, false))

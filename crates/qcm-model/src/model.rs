@@ -172,6 +172,20 @@ pub struct Relation {
     pub instance: Option<String>,
     /// Why it holds.
     pub doc: String,
+    /// For a learned model: where its borders were found, with their uncertainty (the regions'
+    /// bounds say the same values, without it).
+    pub landmarks: Vec<Landmark>,
+}
+
+/// A border a learner found on a context variable: it lies within `value +- error`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Landmark {
+    /// The context variable.
+    pub var: VarId,
+    /// The border value.
+    pub value: f64,
+    /// Its uncertainty, in the variable's unit.
+    pub error: f64,
 }
 
 impl Relation {

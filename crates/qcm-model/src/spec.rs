@@ -246,8 +246,10 @@ pub struct LandmarkSpec {
     pub var: String,
     /// The border value.
     pub value: f64,
-    /// Half the gap between the nearest samples on either side that behave differently: the
-    /// landmark lies within `value +- error`.
+    /// How far from `value` the border may be: the learner states half the stretch where a cut
+    /// is likely (without noise, half the gap between the nearest samples on either side that
+    /// behave differently), and at least twice the variable's sensor noise as the trace shows
+    /// it. The landmark lies within `value +- error`.
     pub error: f64,
 }
 

@@ -10,7 +10,7 @@ use qcm_algebra::{
 
 use crate::error::ModelErrorKind;
 use crate::locate::{Detail, Site};
-use crate::model::{Rate, Region, Relation, VarId, VarKind};
+use crate::model::{Landmark, Rate, Region, Relation, VarId, VarKind};
 use crate::spec::{ConditionSpec, RateSpec, RegionSpec, RelationSpec};
 
 use super::expand::Sited;
@@ -54,6 +54,7 @@ impl Builder {
                 r.site.clone(),
             ));
         }
+        let landmarks = self.landmarks(r);
         let relation = Relation {
             target: target?,
             parents: parents?,
@@ -61,12 +62,38 @@ impl Builder {
             otherwise,
             instance: r.instance.clone(),
             doc: spec.doc.clone(),
+            landmarks,
         };
         if self.problems.len() > n_before {
             return None;
         }
         self.check_regions(&relation, &name, &r.site);
         Some(relation)
+    }
+
+    /// The learned landmarks, each on a known variable with a finite value and uncertainty.
+    fn landmarks(&mut self, r: &Sited<RelationSpec>) -> Vec<Landmark> {
+        let mut out = Vec::new();
+        for (idx, l) in r.item.landmarks.iter().enumerate() {
+            let site = r.site.with(Detail::FieldItem("landmarks", idx));
+            let var = self.lookup(&l.var, "a landmark".to_owned(), site.clone());
+            if !(l.value.is_finite() && l.error.is_finite() && l.error >= 0.0) {
+                self.problems.push((
+                    ModelErrorKind::InvalidLandmark {
+                        relation: r.item.target.clone(),
+                        var: l.var.clone(),
+                    },
+                    site.clone(),
+                ));
+            } else if let Some(var) = var {
+                out.push(Landmark {
+                    var,
+                    value: l.value,
+                    error: l.error,
+                });
+            }
+        }
+        out
     }
 
     /// The parents, or `None` when one is unknown, listed twice, or there are too many for a
