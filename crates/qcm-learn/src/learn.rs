@@ -178,8 +178,13 @@ pub fn learn(
         } else {
             options.noise
         };
-        // A quantity's flow is learned away from the steps where an event made it jump.
-        let skip = (!events).then_some(data.jump[target].as_slice());
+        // A quantity's flow is learned away from the steps where an event made it jump; an
+        // event's zone from its stays, each counted once.
+        let stays = events.then(|| stay_continuations(&data, target, &root));
+        let skip = match &stays {
+            Some(stays) => Some(stays.as_slice()),
+            None => Some(data.jump[target].as_slice()),
+        };
         let tree = grow(
             &data,
             &sorted,
@@ -218,6 +223,50 @@ pub fn learn(
         n_episodes: data.n_episodes,
     })
 }
+
+/// For an event (a change of discrete `target`): the samples that only continue a stay without
+/// it (the same actions as the sample before them in their episode, which had no event either)
+/// and lie within [`STAY_MOVE`] of its range on every continuous variable from the stay's last
+/// counted sample. The evidence about where an event happens is the stays (the agent came with
+/// these actions, and the event did or did not come), not their steps: a long stay where the
+/// event could not come for a reason the sensors do not show (an object dropped against a wall
+/// will not be gripped again) would otherwise outweigh the many short stays that ended with it.
+/// A stay that travels is counted again every so far, so that it still says where along its way
+/// nothing happened.
+fn stay_continuations(data: &Samples, target: usize, root: &[(usize, Bound)]) -> Vec<bool> {
+    let change = &data.change[target];
+    let step: Vec<(usize, f64)> = root
+        .iter()
+        .filter_map(|(j, b)| match b {
+            Bound::Range(min, max) if (max - min).is_finite() => {
+                Some((*j, STAY_MOVE * (max - min)))
+            }
+            _ => None,
+        })
+        .collect();
+    let mut kept = 0;
+    (0..data.len())
+        .map(|i| {
+            let continues = i > 0
+                && data.episode[i] == data.episode[i - 1]
+                && data.tuple[i] == data.tuple[i - 1]
+                && change[i] == 1
+                && change[i - 1] == 1
+                && step
+                    .iter()
+                    .all(|&(j, d)| (data.context[j][i] - data.context[j][kept]).abs() < d);
+            if !continues {
+                kept = i;
+            }
+            continues
+        })
+        .collect()
+}
+
+/// A stay's samples count again once some value has moved this share of its declared range
+/// (6 cm of a 3 m arena, 7 degrees of a bearing). On 20 seeds, 0.01 and 0.005 kept more of the
+/// guided tours' models and less of the curious explorer's.
+const STAY_MOVE: f64 = 0.02;
 
 /// How often a discrete variable leaves a set of signs: of the samples where its sign is in
 /// `signs`, the share whose change takes it out.

@@ -50,6 +50,10 @@
 //! large enough to pay for its landmarks. A rare event (a grip, a press) is such a block:
 //! cutting around it saves the bits of every sample where it did not happen.
 //!
+//! For an event the caller counts stays rather than steps (see `learn.rs`): the samples that
+//! only continue a stay under the same actions without the event, and have not moved far since
+//! its last counted sample, are left out, and they do not break a stay in [`Leaf::visits`].
+//!
 //! # Landmarks
 //!
 //! A landmark goes where the behaviour changes: in the middle of the stretch where a cut costs
@@ -257,6 +261,7 @@ pub fn grow(
         landmarks: Vec::new(),
         interval: vec![0; samples.len()],
         members: Vec::new(),
+        skip,
     };
     if sorted.orders.is_empty() {
         // Nothing to split on: one region over all samples.
@@ -319,6 +324,8 @@ struct Grower<'s> {
     landmarks: Vec<Option<Landmark>>,
     /// Scratch: the interval of each sample of the node being split.
     interval: Vec<u16>,
+    /// The samples left out (see [`grow`]); between two samples of a stay they do not break it.
+    skip: Option<&'s [bool]>,
     /// `members[l]`: the samples of leaf `l`.
     members: Vec<Vec<u32>>,
 }
@@ -760,7 +767,7 @@ impl Grower<'_> {
                 let (i, next) = (order[j] as usize, next as usize);
                 let joined = samples.episode[next] == samples.episode[i]
                     && samples.tuple[next] == t
-                    && (i + 1..next).all(|r| samples.repeat[r]);
+                    && (i + 1..next).all(|r| samples.repeat[r] || self.skip.is_some_and(|s| s[r]));
                 if !joined {
                     break;
                 }

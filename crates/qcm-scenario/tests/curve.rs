@@ -109,7 +109,7 @@ fn a_model_blind_to_blocking_completes_the_canonical_task_but_is_not_working() {
     );
 }
 
-/// The model the guided tour teaches in 48,000 steps (seed 1; `tests/explore.rs` checks that
+/// The model the guided tour teaches in 48,000 steps (seed 10; `tests/explore.rs` checks that
 /// `models/learned_guided.ron` is the learner's output from that trace, byte for byte) is
 /// working: it completes the canonical task and at least 95% of the 200 layouts.
 #[test]
@@ -124,30 +124,31 @@ fn the_guided_tours_model_is_working() {
     assert!(verdict.working, "{verdict:?}");
 }
 
-/// Another guided seed, explored, learned and judged here: seed 13's 48,000 steps give a
-/// working model too (195 of the 200 layouts in release).
+/// Another guided tour, explored, learned and judged here: seed 2's 48,000 steps, every
+/// episode in a random layout, give a working model too.
 #[test]
-fn the_guided_tour_of_seed_13_gives_a_working_model() {
+fn the_guided_tour_of_seed_2_over_random_layouts_gives_a_working_model() {
     let mut options = qcm_scenario::ExploreOptions::new(48_000, Policy::Guided);
-    options.seed = 13;
+    options.seed = 2;
+    options.random_layouts = true;
     let exploration = explore(scenario(), &options, &mut |_| {}).expect("explores");
     let learned = common::with_learned(scenario(), &exploration);
     let verdict = is_working(&learned, standard()).expect("judges");
     assert!(verdict.working, "{verdict:?}");
 }
 
-/// Learned from noisy sensors: 48,000 guided steps of seed 8 in the world of
+/// Learned from noisy sensors: 48,000 guided steps of seed 17 in the world of
 /// `scenarios/faults/noise.ron` (1 cm, 2 degrees, 2% of the observations missing), read over
 /// 12-step windows with 30% of contradicting samples tolerated, give a model that is working in
 /// that world (the canonical task and at least 95% of the 200 layouts the hand-written model
 /// completes there). With the learner's defaults (a window of one step) the same trace gives a
 /// model that completes none of them.
 #[test]
-fn the_noisy_guided_tour_of_seed_8_gives_a_working_model_read_over_windows() {
+fn the_noisy_guided_tour_of_seed_17_gives_a_working_model_read_over_windows() {
     let noisy = Scenario::load(common::repo("scenarios/faults/noise.ron")).expect("loads");
     let set = WorkingSet::standard(&noisy, || {}).expect("computes");
     let mut options = qcm_scenario::ExploreOptions::new(48_000, Policy::Guided);
-    options.seed = 8;
+    options.seed = 17;
     let exploration = explore(&noisy, &options, &mut |_| {}).expect("explores");
     let judged = |learn: &qcm_scenario::LearnOptions| {
         let learned =

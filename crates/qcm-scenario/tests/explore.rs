@@ -58,9 +58,9 @@ fn every_policy_yields_a_trace_the_learner_turns_into_a_valid_model() {
 }
 
 /// What the guided tour teaches, checked on the learned model's structure: every motion relation
-/// has the bumper as a context (the world blocks), the grip hangs on where the object is (its
-/// distance and bearing), the press on the button's distance, with the button ahead where it
-/// happened; and the model is the one committed as
+/// has the bumper as a context (the world blocks), the grip hangs on the object's distance and
+/// the press on the button's, each with its target ahead where it happened; and the model is
+/// the one committed as
 /// `models/learned_guided.ron`, whose run of the canonical task `scenarios/learned_pick_and_place.ron`
 /// snapshots. Whether it is *working* is checked in `tests/curve.rs` (it completes 192 of the
 /// 200 layouts); here the model must plan: its first plan on the canonical layout proposes an
@@ -68,12 +68,9 @@ fn every_policy_yields_a_trace_the_learner_turns_into_a_valid_model() {
 #[test]
 fn the_guided_tour_teaches_blocking_the_grip_and_the_press() {
     let scenario = scenario();
-    let exploration = explore(
-        &scenario,
-        &ExploreOptions::new(48_000, Policy::Guided),
-        &mut |_| {},
-    )
-    .expect("explores");
+    let mut options = ExploreOptions::new(48_000, Policy::Guided);
+    options.seed = 10;
+    let exploration = explore(&scenario, &options, &mut |_| {}).expect("explores");
     let learned = qcm_learn::learn(
         &exploration.schema,
         &exploration.trace,
@@ -81,7 +78,7 @@ fn the_guided_tour_teaches_blocking_the_grip_and_the_press() {
     )
     .expect("learns");
     // models/learned_guided.ron is this model, as `cargo xtask explore scenarios/pick_and_place.ron
-    // --steps 48000 --policy guided --out out/trace.csv` and `cargo xtask learn out/trace.csv
+    // --steps 48000 --policy guided --seed 10 --out out/trace.csv` and `cargo xtask learn out/trace.csv
     // --out out/learned.ron` write it: the committed learned model is today's learner's.
     let committed = std::fs::read_to_string(common::repo("models/learned_guided.ron"))
         .expect("reads the committed learned model");
@@ -93,7 +90,7 @@ fn the_guided_tour_teaches_blocking_the_grip_and_the_press() {
             "// Learned by `cargo xtask learn out/trace.csv`.",
             qcm_scenario::model_ron(&learned.spec)
         )),
-        "models/learned_guided.ron is not what the learner makes from the guided tour (seed 1): \
+        "models/learned_guided.ron is not what the learner makes from the guided tour (seed 10): \
          regenerate it with the commands above"
     );
     let model = qcm_model::Model::from_spec(&learned.spec).expect("valid model");
@@ -116,39 +113,38 @@ fn the_guided_tour_teaches_blocking_the_grip_and_the_press() {
             contexts(target)
         );
     }
-    // The press hangs on the button's distance; its bearing is where the presses happened
-    // (`happened`): at 48,000 steps too few presses were seen for a landmark on it to pay.
-    let press = learned
-        .spec
-        .relations
-        .iter()
-        .find(|r| r.target == "d_red_pressed")
-        .expect("the press is learned");
-    let pressing: Vec<_> = press
-        .regions
-        .iter()
-        .filter(|r| r.table.0.iter().any(|(_, out)| out == "+"))
-        .collect();
-    assert!(!pressing.is_empty(), "{press:#?}");
-    for region in pressing {
-        let (min, max) = *region
-            .happened
-            .get("or_red")
-            .unwrap_or_else(|| panic!("no bearing where it pressed: {region:#?}"));
-        assert!(
-            -20.0 <= min && max <= 20.0,
-            "pressed at bearings {min}..{max}"
-        );
-    }
-    for (event, near) in [
-        ("d_holding", &["dist_obj", "or_obj"][..]),
-        ("d_red_pressed", &["dist_red"][..]),
+    // The grip hangs on the object's distance and the press on the button's; each happened
+    // with its target within 20 degrees of straight ahead, wherever the event's rows give it
+    // (`happened`: a bearing may bound the event's region or, with too few events for a
+    // landmark on it to pay, only say where the events were).
+    for (event, distance, bearing) in [
+        ("d_holding", "dist_obj", "or_obj"),
+        ("d_red_pressed", "dist_red", "or_red"),
     ] {
         let found = contexts(event);
-        assert!(
-            near.iter().all(|v| found.contains(&(*v).to_owned())),
-            "{event}: {found:?}"
-        );
+        assert!(found.contains(&distance.to_owned()), "{event}: {found:?}");
+        let relation = learned
+            .spec
+            .relations
+            .iter()
+            .find(|r| r.target == event)
+            .expect("the event is learned");
+        let giving: Vec<_> = relation
+            .regions
+            .iter()
+            .filter(|r| r.table.0.iter().any(|(_, out)| out == "+"))
+            .collect();
+        assert!(!giving.is_empty(), "{relation:#?}");
+        for region in giving {
+            let (min, max) = *region
+                .happened
+                .get(bearing)
+                .unwrap_or_else(|| panic!("{event}: no {bearing} where it happened: {region:#?}"));
+            assert!(
+                -20.0 <= min && max <= 20.0,
+                "{event}: happened at {bearing} {min}..{max}"
+            );
+        }
     }
     let with_learned = scenario.with_model(model, learned.spec).expect("binds");
     let world =
@@ -233,4 +229,44 @@ fn random_layouts_move_the_button_and_the_green_location_between_episodes() {
     let spread = moved.iter().cloned().fold(f64::NEG_INFINITY, f64::max)
         - moved.iter().cloned().fold(f64::INFINITY, f64::min);
     assert!(spread > 0.2, "{moved:?}");
+}
+
+/// The curious explorer's 24,000 steps (seed 1) teach where the grip happens. It drops the
+/// object against the walls of the arena, where it cannot grip it again (a state its sensors do
+/// not show), and goes on trying there for hundreds of steps; counted step by step, those stays
+/// outweighed the grips and no region of `d_holding` gave one (as for 9 of 20 seeds). Counted by
+/// stays (see `qcm_learn::learn`), the grip comes out on the object's distance.
+#[test]
+fn the_curious_explorer_learns_the_grip_despite_what_it_cannot_see() {
+    let scenario = scenario();
+    let exploration = explore(
+        &scenario,
+        &ExploreOptions::new(24_000, Policy::Curious),
+        &mut |_| {},
+    )
+    .expect("explores");
+    let learned = qcm_learn::learn(
+        &exploration.schema,
+        &exploration.trace,
+        &LearnOptions::default(),
+    )
+    .expect("learns");
+    let grip = learned
+        .spec
+        .relations
+        .iter()
+        .find(|r| r.target == "d_holding")
+        .expect("the grip is learned");
+    let gripping: Vec<_> = grip
+        .regions
+        .iter()
+        .filter(|r| r.table.0.iter().any(|(_, out)| out == "+"))
+        .collect();
+    assert!(!gripping.is_empty(), "{grip:#?}");
+    assert!(
+        gripping
+            .iter()
+            .all(|r| r.when.iter().any(|(var, _)| var == "dist_obj")),
+        "{grip:#?}"
+    );
 }

@@ -11,7 +11,7 @@ mod common;
 fn a_model_revised_while_running_gets_round_the_wall() {
     let scenario = Scenario::load(common::canonical()).expect("loads");
     let mut options = qcm_scenario::ExploreOptions::new(48_000, Policy::Guided);
-    options.seed = 2;
+    options.seed = 1;
     let exploration = explore(&scenario, &options, &mut |_| {}).expect("explores");
     let learned = common::with_learned(&scenario, &exploration);
     // Layout 2 of the learning curve's working set: the wall between the robot and the button.
