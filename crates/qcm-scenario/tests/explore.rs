@@ -8,6 +8,42 @@ fn scenario() -> Scenario {
     Scenario::load(common::canonical()).expect("loads")
 }
 
+/// What the learner's defaults make of `steps` steps of a policy's exploration of the
+/// canonical scenario.
+fn tour(policy: Policy, steps: u64, seed: u64) -> qcm_learn::Learned {
+    let mut options = ExploreOptions::new(steps, policy);
+    options.seed = seed;
+    let exploration = explore(&scenario(), &options, &mut |_| {}).expect("explores");
+    qcm_learn::learn(
+        &exploration.schema,
+        &exploration.trace,
+        &LearnOptions::default(),
+    )
+    .expect("learns")
+}
+
+/// A learned event's relation and its regions where some row gives the event (`+`).
+fn giving<'l>(
+    learned: &'l qcm_learn::Learned,
+    event: &str,
+) -> (
+    &'l qcm_model::spec::RelationSpec,
+    Vec<&'l qcm_model::spec::RegionSpec>,
+) {
+    let relation = learned
+        .spec
+        .relations
+        .iter()
+        .find(|r| r.target == event)
+        .expect("the event is learned");
+    let regions = relation
+        .regions
+        .iter()
+        .filter(|r| r.table.0.iter().any(|(_, out)| out == "+"))
+        .collect();
+    (relation, regions)
+}
+
 #[test]
 fn the_same_seed_gives_the_same_trace_bytes_and_another_seed_another_trace() {
     let scenario = scenario();
@@ -68,15 +104,7 @@ fn every_policy_yields_a_trace_the_learner_turns_into_a_valid_model() {
 #[test]
 fn the_guided_tour_teaches_blocking_the_grip_and_the_press() {
     let scenario = scenario();
-    let mut options = ExploreOptions::new(48_000, Policy::Guided);
-    options.seed = 10;
-    let exploration = explore(&scenario, &options, &mut |_| {}).expect("explores");
-    let learned = qcm_learn::learn(
-        &exploration.schema,
-        &exploration.trace,
-        &LearnOptions::default(),
-    )
-    .expect("learns");
+    let learned = tour(Policy::Guided, 48_000, 10);
     // models/learned_guided.ron is this model, as `cargo xtask explore scenarios/pick_and_place.ron
     // --steps 48000 --policy guided --seed 10 --out out/trace.csv` and `cargo xtask learn out/trace.csv
     // --out out/learned.ron` write it: the committed learned model is today's learner's.
@@ -123,19 +151,9 @@ fn the_guided_tour_teaches_blocking_the_grip_and_the_press() {
     ] {
         let found = contexts(event);
         assert!(found.contains(&distance.to_owned()), "{event}: {found:?}");
-        let relation = learned
-            .spec
-            .relations
-            .iter()
-            .find(|r| r.target == event)
-            .expect("the event is learned");
-        let giving: Vec<_> = relation
-            .regions
-            .iter()
-            .filter(|r| r.table.0.iter().any(|(_, out)| out == "+"))
-            .collect();
-        assert!(!giving.is_empty(), "{relation:#?}");
-        for region in giving {
+        let (relation, regions) = giving(&learned, event);
+        assert!(!regions.is_empty(), "{relation:#?}");
+        for region in regions {
             let (min, max) = *region
                 .happened
                 .get(bearing)
@@ -238,30 +256,8 @@ fn random_layouts_move_the_button_and_the_green_location_between_episodes() {
 /// stays (see `qcm_learn::learn`), the grip comes out on the object's distance.
 #[test]
 fn the_curious_explorer_learns_the_grip_despite_what_it_cannot_see() {
-    let scenario = scenario();
-    let exploration = explore(
-        &scenario,
-        &ExploreOptions::new(24_000, Policy::Curious),
-        &mut |_| {},
-    )
-    .expect("explores");
-    let learned = qcm_learn::learn(
-        &exploration.schema,
-        &exploration.trace,
-        &LearnOptions::default(),
-    )
-    .expect("learns");
-    let grip = learned
-        .spec
-        .relations
-        .iter()
-        .find(|r| r.target == "d_holding")
-        .expect("the grip is learned");
-    let gripping: Vec<_> = grip
-        .regions
-        .iter()
-        .filter(|r| r.table.0.iter().any(|(_, out)| out == "+"))
-        .collect();
+    let learned = tour(Policy::Curious, 24_000, 1);
+    let (grip, gripping) = giving(&learned, "d_holding");
     assert!(!gripping.is_empty(), "{grip:#?}");
     assert!(
         gripping
