@@ -20,7 +20,10 @@ impl<'m> Planner<'m> {
     /// works in (the change relation of that condition's variable, for the approach's row, may
     /// move it out of the condition), or where every turn toward the target may itself undo one
     /// ([`Self::pays_to_face`]): near what blocks the way, turning to face would only turn back
-    /// into it, so the approach goes on at the bearing it has and slides along.
+    /// into it, so the approach goes on at the bearing it has and slides along. Facing is not
+    /// needed where one more turning step toward the target would leave the approach's region
+    /// for one where no row gives the approach (a learned region's edge near straight ahead):
+    /// the bearing is then as good as it can be from inside the region.
     pub(crate) fn face_first(
         &self,
         chain: &mut Vec<Link>,
@@ -109,11 +112,25 @@ impl<'m> Planner<'m> {
                 // Accept a line that passes within the reach (or a bearing as fine as one
                 // control step can set); aim, when facing, at half the reach. The gap between
                 // the two is the hysteresis that keeps the robot from correcting every step.
-                let floor = (self.step_turn(bearing, state).unwrap_or(0.0) / 2.0)
-                    .max(self.options.face_floor_deg);
+                let step = self.step_turn(bearing, state).unwrap_or(0.0);
+                let floor = (step / 2.0).max(self.options.face_floor_deg);
                 let now = state.get(bearing)?;
                 let off_line = d * wrap_deg(now).to_radians().sin().abs();
-                if off_line <= reach || wrap_deg(now).abs() <= floor {
+                // One more turning step toward 0 would leave the region where the approach works
+                // for one where it does not: as well faced as it can be from inside it.
+                let toward = wrap_deg(now) - step * wrap_deg(now).signum();
+                let beyond = relation.active(|k| {
+                    if k == bearing {
+                        Some(toward)
+                    } else {
+                        state.get(k)
+                    }
+                });
+                let leaves = beyond != Some(region)
+                    && !beyond
+                        .and_then(|r| relation.table(r))
+                        .is_some_and(|t| t.can_yield(desired));
+                if off_line <= reach || wrap_deg(now).abs() <= floor || leaves {
                     return None;
                 }
                 (reach.max(0.0) / 2.0 / d).asin().to_degrees().max(floor)
