@@ -195,8 +195,8 @@ pub fn diff(a: &Model, b: &Model) -> ModelDiff {
     d
 }
 
-/// The uncertainty a relation states for its landmark at `x` on `var` (the nearest of its
-/// learned landmarks there, within a rounding of the value).
+/// The uncertainty a relation states for its learned landmark at `x` on `var` (equal to `x`
+/// within a rounding), if it has one there.
 fn stated_error(r: &Relation, var: VarId, x: f64) -> Option<f64> {
     r.landmarks
         .iter()
