@@ -141,7 +141,6 @@ pub fn samples(
             }
         })
         .collect();
-    let sigma = out.noise.clone();
     for (e, episode) in trace.episodes.iter().enumerate() {
         let first = out.tuple.len();
         for (k, pair) in episode.windows(2).enumerate() {
@@ -179,7 +178,7 @@ pub fn samples(
                     0.5
                 } else if span > 1 {
                     // A slope within twice its standard error is no change.
-                    deadband.max(2.0 * sigma[j] * slope_error(span))
+                    deadband.max(2.0 * out.noise[j] * slope_error(span))
                 } else {
                     deadband
                 };

@@ -118,14 +118,12 @@ impl<'m> Planner<'m> {
                 let off_line = d * wrap_deg(now).to_radians().sin().abs();
                 // One more turning step toward 0 would leave the region where the approach works
                 // for one where it does not: as well faced as it can be from inside it.
-                let toward = wrap_deg(now) - step * wrap_deg(now).signum();
-                let beyond = relation.active(|k| {
-                    if k == bearing {
-                        Some(toward)
-                    } else {
-                        state.get(k)
-                    }
-                });
+                let toward = [(bearing, wrap_deg(now) - step * wrap_deg(now).signum())];
+                let turned = Walk {
+                    overlay: &toward,
+                    ..*state
+                };
+                let beyond = relation.active(|k| turned.get(k));
                 let leaves = beyond != Some(region)
                     && !beyond
                         .and_then(|r| relation.table(r))
