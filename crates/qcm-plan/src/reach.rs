@@ -118,17 +118,19 @@ impl<'m> Planner<'m> {
                 let off_line = d * wrap_deg(now).to_radians().sin().abs();
                 // One more turning step toward 0 would leave the region where the approach works
                 // for one where it does not: as well faced as it can be from inside it.
-                let toward = [(bearing, wrap_deg(now) - step * wrap_deg(now).signum())];
-                let turned = Walk {
-                    overlay: &toward,
-                    ..*state
+                let leaves = || {
+                    let toward = [(bearing, wrap_deg(now) - step * wrap_deg(now).signum())];
+                    let turned = Walk {
+                        overlay: &toward,
+                        ..*state
+                    };
+                    let beyond = relation.active(|k| turned.get(k));
+                    beyond != Some(region)
+                        && !beyond
+                            .and_then(|r| relation.table(r))
+                            .is_some_and(|t| t.can_yield(desired))
                 };
-                let beyond = relation.active(|k| turned.get(k));
-                let leaves = beyond != Some(region)
-                    && !beyond
-                        .and_then(|r| relation.table(r))
-                        .is_some_and(|t| t.can_yield(desired));
-                if off_line <= reach || wrap_deg(now).abs() <= floor || leaves {
+                if off_line <= reach || wrap_deg(now).abs() <= floor || leaves() {
                     return None;
                 }
                 (reach.max(0.0) / 2.0 / d).asin().to_degrees().max(floor)
