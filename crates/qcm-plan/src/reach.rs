@@ -17,13 +17,14 @@ impl<'m> Planner<'m> {
     /// the branch.
     ///
     /// Facing is skipped where the approach itself may undo a sign condition of the region it
-    /// works in (the change relation of that condition's variable, for the approach's row, may
-    /// move it out of the condition), or where every turn toward the target may itself undo one
-    /// ([`Self::pays_to_face`]): near what blocks the way, turning to face would only turn back
-    /// into it, so the approach goes on at the bearing it has and slides along. Facing is not
-    /// needed where one more turning step toward the target would leave the approach's region
-    /// for one where no row gives the approach (a learned region's edge near straight ahead):
-    /// the bearing is then as good as it can be from inside the region.
+    /// works in once faced (the change relation of that condition's variable, for the
+    /// approach's row, may move it out of the condition; unless it may as well where the robot
+    /// is, by a region that bounds no value), or where every turn toward the target may itself
+    /// undo one ([`Self::pays_to_face`]): near what blocks the way, turning to face would only
+    /// turn back into it, so the approach goes on at the bearing it has and slides along.
+    /// Facing is not needed where one more turning step toward the target would leave the
+    /// approach's region for one where no row gives the approach (a learned region's edge near
+    /// straight ahead): the bearing is then as good as it can be from inside the region.
     pub(crate) fn face_first(
         &self,
         chain: &mut Vec<Link>,
@@ -170,17 +171,38 @@ impl<'m> Planner<'m> {
             overlay: faced.as_deref().unwrap_or_default(),
             ..*state
         };
-        let blocked_once_faced = relation.active(|k| at.get(k)).is_none_or(|faced_region| {
-            let faced_rows = relation
-                .table(faced_region)
-                .map(|t| t.inverse(desired))
-                .unwrap_or_default();
-            faced_rows.is_empty()
-                || faced_rows
-                    .iter()
-                    .all(|row| self.may_break(relation, faced_region, row, desired, &at))
-        });
-        !blocked_once_faced && !self.turn_stops(bearing, relation, desired, state)
+        // Whether every row that gives the approach at `at` may stop it, by a change of a
+        // variable for which `counts` holds.
+        let blocked = |at: &Walk<'_>, counts: &dyn Fn(VarId) -> bool| {
+            relation.active(|k| at.get(k)).is_none_or(|region| {
+                let rows = relation
+                    .table(region)
+                    .map(|t| t.inverse(desired))
+                    .unwrap_or_default();
+                rows.is_empty()
+                    || rows
+                        .iter()
+                        .all(|row| self.may_break(relation, region, row, desired, at, counts))
+            })
+        };
+        // An approach that the model says may stop itself here wherever the robot is (a bumper
+        // that any drive may press, by a region that bounds no value) is no worse for being
+        // faced first; where the stop has a place (a wall ahead), facing may drive into it.
+        let anywhere = |_: VarId| true;
+        let has_place = |k: VarId| {
+            self.change_relation(k)
+                .is_some_and(|r| match r.active(|v| at.get(v)) {
+                    Some(RegionIdx::Listed(i)) => r.regions[i]
+                        .when
+                        .conditions
+                        .iter()
+                        .any(|(_, c)| matches!(c, Condition::InRange(_))),
+                    _ => false,
+                })
+        };
+        let facing_blocks =
+            blocked(&at, &anywhere) && (!blocked(state, &anywhere) || blocked(&at, &has_place));
+        !facing_blocks && !self.turn_stops(bearing, relation, desired, state)
     }
 
     /// Whether every row that turns `bearing` toward 0 may itself stop the approach (`relation`,
@@ -336,17 +358,19 @@ impl<'m> Planner<'m> {
     /// conditions in a way that stops it: the change relation of the condition's variable, for
     /// the same parent signs, may move it out of the condition's set, and with the variable at
     /// that sign the row no longer gives `desired` alone (a bumper pressed stops the approach; a
-    /// button pressed on the way, where the approach goes on as before, does not).
-    pub(crate) fn may_break(
+    /// button pressed on the way, where the approach goes on as before, does not). Only the
+    /// changes of variables for which `counts` holds are considered.
+    fn may_break(
         &self,
         relation: &Relation,
         region: RegionIdx,
         row: &[Sign],
         desired: Sign,
         state: &Walk<'_>,
+        counts: &dyn Fn(VarId) -> bool,
     ) -> bool {
         self.undoes(relation, region, relation, row, state, |moved| {
-            !self.goes_on(relation, row, desired, moved, state)
+            counts(moved.0) && !self.goes_on(relation, row, desired, moved, state)
         })
     }
 
