@@ -470,6 +470,27 @@ impl<'m> Planner<'m> {
                 .iter()
                 .map(|b| b * EVIDENCE_RATIO < best_backed)
                 .collect();
+            // Short of the middle of where a learned event happened, on a value that every row
+            // bringing it about moves away from (so the middle is not sought first): the row
+            // that moves it away slowest keeps the state near where the event came.
+            let outside: Vec<VarId> = self
+                .core(rel_id, region)
+                .into_iter()
+                .flatten()
+                .filter(|(k, c)| {
+                    matches!(c, Condition::InRange(_)) && !state.get(*k).is_some_and(|x| c.holds(x))
+                })
+                .map(|(k, _)| *k)
+                .collect();
+            let leaving: Vec<f64> = rows
+                .iter()
+                .map(|row| {
+                    outside
+                        .iter()
+                        .map(|k| self.rate_of(*k, relation, row, state))
+                        .sum()
+                })
+                .collect();
             let mut order: Vec<usize> = (0..rows.len()).collect();
             order.sort_by(|a, b| {
                 let backed = backing[*b].total_cmp(&backing[*a]);
@@ -480,6 +501,7 @@ impl<'m> Planner<'m> {
                     } else {
                         Ordering::Equal
                     })
+                    .then(leaving[*a].total_cmp(&leaving[*b]))
                     .then(swing[*a].total_cmp(&swing[*b]))
                     .then(room[*b].total_cmp(&room[*a]))
                     .then(backed)
