@@ -247,8 +247,9 @@ impl<'m> Planner<'m> {
     }
 
     /// The largest bearing, in degrees, at which the region that `via` enters holds, when it
-    /// bounds `bearing` by a range around 0, or at which a learned event was seen to happen
-    /// there ([`qcm_model::Region::happened`]), whichever is narrower.
+    /// bounds `bearing` (a range around 0 to its nearer end, a range to one side of 0 to its
+    /// farther end), or at which a learned event was seen to happen there
+    /// ([`qcm_model::Region::happened`]), whichever is narrower; at most 90.
     pub(crate) fn arrival_bearing(&self, via: Via, bearing: VarId) -> Option<f64> {
         let (Via::Context { relation, region }
         | Via::Ahead {
@@ -258,7 +259,17 @@ impl<'m> Planner<'m> {
             return None;
         };
         let region = self.model.relation(relation).region(region)?;
-        let narrowest = |range: &Interval| range.min().abs().min(range.max().abs()).min(90.0);
+        // A range around 0 holds out to its nearer end; a range to one side of 0 is reached by a
+        // line that passes within its farther end.
+        let narrowest = |range: &Interval| {
+            let (a, b) = (range.min().abs(), range.max().abs());
+            if range.contains(0.0) {
+                a.min(b)
+            } else {
+                a.max(b)
+            }
+            .min(90.0)
+        };
         // Where a learned event was seen to happen bounds the bearing too: a region often
         // leaves it unbounded where too few events were seen to place a landmark on it.
         region
@@ -276,7 +287,6 @@ impl<'m> Planner<'m> {
                     .filter(|(k, _)| *k == bearing)
                     .map(|(_, range)| *range),
             )
-            .filter(|range| range.contains(0.0))
             .map(|range| narrowest(&range))
             .reduce(f64::min)
     }
