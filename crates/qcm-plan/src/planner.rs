@@ -562,10 +562,9 @@ impl<'m> Planner<'m> {
         });
         // One pass: each yielding region's unmet conditions are computed once; the key puts
         // regions that need the changing variable itself last, then regions from which the
-        // value cannot go all the way to its target, then fewest unmet first (a stable sort:
-        // the model's order among equals).
+        // value cannot go all the way to its target, then fewest unmet first.
         let mut conflict = None;
-        let yielding = relation
+        let best = relation
             .regions
             .iter()
             .enumerate()
@@ -585,9 +584,9 @@ impl<'m> Planner<'m> {
                     .unwrap_or(&r.when.conditions);
                 (idx, unmet_in(conditions, value))
             })
-            .map(|(idx, unmet)| {
+            .min_by_key(|(_, unmet)| {
                 let stops = heading.is_some_and(|(x, from, to)| {
-                    !goes_all_the_way(relation, &unmet, x, (from, to), sign, state)
+                    !goes_all_the_way(relation, unmet, x, (from, to), sign, state)
                 });
                 // A sliver (a range narrower than one control step of its value) is left the
                 // step after it is entered: of regions otherwise alike, it comes last.
@@ -595,18 +594,14 @@ impl<'m> Planner<'m> {
                     matches!(condition, Condition::InRange(range)
                         if range.max() - range.min() < self.step_of(*k))
                 });
-                let key = (
+                (
                     unmet.iter().any(|(k, _)| Some(*k) == changing),
                     stops,
                     unmet.len(),
                     sliver,
-                );
-                (key, idx, unmet)
+                )
             });
-        let mut candidates: Vec<_> = yielding.collect();
-        candidates.sort_by_key(|(key, ..)| *key);
-        let mut candidates = candidates.into_iter().map(|(_, idx, unmet)| (idx, unmet));
-        let Some((region_idx, unmet)) = candidates.next() else {
+        let Some((region_idx, unmet)) = best else {
             let only_otherwise = relation
                 .otherwise
                 .as_ref()
@@ -648,31 +643,7 @@ impl<'m> Planner<'m> {
             );
             return;
         }
-        // A region whose every way in loops back on the chain (its conditions need what is being
-        // sought, through a proxy) is no way in: the next region, in the same order, is tried.
-        let mut tried = Some((via, unmet));
-        while let Some((via, unmet)) = tried.take() {
-            let before = (plan.proposals.len(), plan.waiting.len(), plan.blocked.len());
-            self.pursue(chain, &unmet, via, state, plan);
-            let looped = plan.proposals.len() == before.0
-                && plan.waiting.len() == before.1
-                && plan.blocked.len() > before.2
-                && plan.blocked[before.2..]
-                    .iter()
-                    .all(|b| b.reason == Reason::Loop);
-            if looped {
-                tried = candidates
-                    .by_ref()
-                    .find(|(_, unmet)| !unmet.is_empty())
-                    .map(|(idx, unmet)| {
-                        let via = Via::Context {
-                            relation: rel_id,
-                            region: RegionIdx::Listed(idx),
-                        };
-                        (via, unmet)
-                    });
-            }
-        }
+        self.pursue(chain, &unmet, via, state, plan);
     }
 
     /// The relation of `var`'s change, where the model has one.
