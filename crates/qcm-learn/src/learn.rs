@@ -181,10 +181,7 @@ pub fn learn(
         // A quantity's flow is learned away from the steps where an event made it jump; an
         // event's zone from its stays, each counted once.
         let stays = events.then(|| stay_continuations(&data, target, &root));
-        let skip = match &stays {
-            Some(stays) => Some(stays.as_slice()),
-            None => Some(data.jump[target].as_slice()),
-        };
+        let skip = Some(stays.as_deref().unwrap_or(&data.jump[target]));
         let tree = grow(
             &data,
             &sorted,

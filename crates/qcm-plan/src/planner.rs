@@ -475,11 +475,10 @@ impl<'m> Planner<'m> {
             // that moves it away slowest keeps the state near where the event came.
             let outside: Vec<VarId> = self
                 .core(rel_id, region)
+                .map(|core| unmet_in(core, |k| state.get(k)))
+                .unwrap_or_default()
                 .into_iter()
-                .flatten()
-                .filter(|(k, c)| {
-                    matches!(c, Condition::InRange(_)) && !state.get(*k).is_some_and(|x| c.holds(x))
-                })
+                .filter(|(_, c)| matches!(c, Condition::InRange(_)))
                 .map(|(k, _)| *k)
                 .collect();
             let leaving: Vec<f64> = rows
