@@ -23,6 +23,7 @@
 //! changes and returns the same plans.
 
 mod ahead;
+mod clear;
 mod conflict;
 mod explain;
 mod goal;

@@ -4,6 +4,7 @@
 use qcm_algebra::{Condition, Interval, Sign, SignSet};
 use qcm_model::{RegionIdx, Relation, VarId, wrap_deg};
 
+use crate::clear::{Approach, Clearing};
 use crate::goal::{Subgoal, Target};
 use crate::plan::{Link, Plan, State, Via, Walk};
 use crate::planner::Planner;
@@ -44,7 +45,7 @@ impl<'m> Planner<'m> {
             return false;
         };
         let candidate = self.face_candidate(var, change, last, state.state);
-        let face = candidate.filter(|c| self.pays_to_face(c.var, change, state.state));
+        let face = candidate.filter(|c| self.pays_to_face(c, change, state.state));
         state.record(plan, || Guard::Face {
             var,
             change,
@@ -81,6 +82,27 @@ impl<'m> Planner<'m> {
         let tolerance = match self.options.anti_orbit_tolerance {
             Some(tolerance) => tolerance,
             None if self.options.reach => {
+                // A band round another point that the line must keep clear of comes first.
+                let approach = Approach {
+                    var,
+                    bearing,
+                    relation,
+                    region,
+                    desired,
+                };
+                let clearing = self.clearing(approach, state);
+                let face_anyway = match clearing {
+                    Some(Clearing::AsItIs) => return None,
+                    Some(Clearing::Turn(target)) => {
+                        let face = Subgoal {
+                            var: bearing,
+                            target,
+                        };
+                        return (!self.holds(&face, state)).then_some(face);
+                    }
+                    Some(Clearing::Face) => true,
+                    None => false,
+                };
                 let link = &last;
                 // The offset of the point from the line is measured from the robot: of the
                 // distances that declare this bearing, the farthest is the robot's own (a point
@@ -131,7 +153,7 @@ impl<'m> Planner<'m> {
                             .and_then(|r| relation.table(r))
                             .is_some_and(|t| t.can_yield(desired))
                 };
-                if off_line <= reach || wrap_deg(now).abs() <= floor || leaves() {
+                if (off_line <= reach && !face_anyway) || wrap_deg(now).abs() <= floor || leaves() {
                     return None;
                 }
                 (reach.max(0.0) / 2.0 / d).asin().to_degrees().max(floor)
@@ -151,8 +173,15 @@ impl<'m> Planner<'m> {
     /// Whether turning `bearing` to face pays before decreasing the distance whose change is
     /// `change`: once faced, the approach can go on, and the turn itself does not stop it. A
     /// function of the state alone.
-    pub(crate) fn pays_to_face(&self, bearing: VarId, change: VarId, state: &State) -> bool {
+    pub(crate) fn pays_to_face(&self, face: &Subgoal, change: VarId, state: &State) -> bool {
         let desired = Sign::Minus;
+        let bearing = face.var;
+        // The bearing to turn to: 0, or the tangent past a band round another point
+        // (`clear.rs`).
+        let to = match face.target {
+            Target::Approx { value, .. } => value,
+            Target::Range(_) | Target::Sign(_) => 0.0,
+        };
         let Some(relation) = self.model.relation_for(change) else {
             return false;
         };
@@ -166,7 +195,7 @@ impl<'m> Planner<'m> {
             .relation_id_for(change)
             .and_then(|id| self.face_reads.get(id.index()))
             .map_or(&[][..], Vec::as_slice);
-        let faced = self.after_facing(bearing, reads, state);
+        let faced = self.after_facing(bearing, to, reads, state);
         let at = Walk {
             overlay: faced.as_deref().unwrap_or_default(),
             ..*state
@@ -200,9 +229,14 @@ impl<'m> Planner<'m> {
                     _ => false,
                 })
         };
-        let facing_blocks =
-            blocked(&at, &anywhere) && (!blocked(state, &anywhere) || blocked(&at, &has_place));
-        !facing_blocks && !self.turn_stops(bearing, relation, desired, state)
+        // A turn to the tangent past a band round another point (a bearing other than 0,
+        // `clear.rs`) is placed by where the band lies, which the check would only repeat with
+        // the band's own region: it is judged by the turn alone.
+        let tangent = to != 0.0;
+        let facing_blocks = !tangent
+            && blocked(&at, &anywhere)
+            && (!blocked(state, &anywhere) || blocked(&at, &has_place));
+        !facing_blocks && !self.turn_stops(bearing, to, relation, desired, state)
     }
 
     /// Whether every row that turns `bearing` toward 0 may itself stop the approach (`relation`,
@@ -214,6 +248,7 @@ impl<'m> Planner<'m> {
     fn turn_stops(
         &self,
         bearing: VarId,
+        to: f64,
         relation: &Relation,
         desired: Sign,
         state: &Walk<'_>,
@@ -227,7 +262,7 @@ impl<'m> Planner<'m> {
         let turns = turn
             .active(|k| state.get(k))
             .and_then(|r| turn.table(r))
-            .map(|t| t.inverse(Sign::of(-wrap_deg(now))))
+            .map(|t| t.inverse(Sign::of(-wrap_deg(now - to))))
             .unwrap_or_default();
         let Some(region) = relation.active(|k| state.get(k)) else {
             return false;
@@ -259,17 +294,6 @@ impl<'m> Planner<'m> {
             return None;
         };
         let region = self.model.relation(relation).region(region)?;
-        // A range around 0 holds out to its nearer end; a range to one side of 0 is reached by a
-        // line that passes within its farther end.
-        let narrowest = |range: &Interval| {
-            let (a, b) = (range.min().abs(), range.max().abs());
-            if range.contains(0.0) {
-                a.min(b)
-            } else {
-                a.max(b)
-            }
-            .min(90.0)
-        };
         // Where a learned event was seen to happen bounds the bearing too: a region often
         // leaves it unbounded where too few events were seen to place a landmark on it.
         region
@@ -287,7 +311,7 @@ impl<'m> Planner<'m> {
                     .filter(|(k, _)| *k == bearing)
                     .map(|(_, range)| *range),
             )
-            .map(|range| narrowest(&range))
+            .map(|range| bearing_bound(&range))
             .reduce(f64::min)
     }
 
@@ -299,10 +323,11 @@ impl<'m> Planner<'m> {
     pub(crate) fn after_facing(
         &self,
         bearing: VarId,
+        to: f64,
         needed: &[VarId],
         state: &Walk<'_>,
     ) -> Option<Vec<(VarId, f64)>> {
-        let now = wrap_deg(state.get(bearing)?);
+        let now = wrap_deg(state.get(bearing)? - to);
         let relation = self.change_relation(bearing)?;
         let RegionIdx::Listed(i) = relation.active(|k| state.get(k))? else {
             return None;
@@ -344,7 +369,7 @@ impl<'m> Planner<'m> {
             };
             faced.push((k, moved));
         }
-        faced.push((bearing, 0.0));
+        faced.push((bearing, to));
         Some(faced)
     }
 
@@ -424,7 +449,7 @@ impl<'m> Planner<'m> {
 
     /// Whether `row` of `relation` still gives `desired` alone once the discrete variable `k`
     /// has sign `next`, the rest of `state` as it is.
-    fn goes_on(
+    pub(crate) fn goes_on(
         &self,
         relation: &Relation,
         row: &[Sign],
@@ -487,9 +512,22 @@ impl<'m> Planner<'m> {
     }
 }
 
+/// How far from straight ahead, in degrees, a bearing range reaches for a line driven past its
+/// point: a range around 0 to its nearer end, a range to one side of 0 to its farther end; at
+/// most 90.
+pub(crate) fn bearing_bound(range: &Interval) -> f64 {
+    let (a, b) = (range.min().abs(), range.max().abs());
+    if range.contains(0.0) {
+        a.min(b)
+    } else {
+        a.max(b)
+    }
+    .min(90.0)
+}
+
 /// A row of `from` (one sign per parent of `from`) as a row of `to`: each parent of `to` takes
 /// the sign it has in `row`; `None` when `to` has a parent that `from` does not.
-fn row_for(to: &Relation, from: &Relation, row: &[Sign]) -> Option<Vec<Sign>> {
+pub(crate) fn row_for(to: &Relation, from: &Relation, row: &[Sign]) -> Option<Vec<Sign>> {
     to.parents
         .iter()
         .map(|p| from.parents.iter().position(|q| q == p).map(|j| row[j]))

@@ -124,7 +124,7 @@ impl Guard {
             } => {
                 let now = planner.face_candidate(*var, *change, *last, state);
                 now == *candidate
-                    && now.is_none_or(|c| planner.pays_to_face(c.var, *change, state) == *pays)
+                    && now.is_none_or(|c| planner.pays_to_face(&c, *change, state) == *pays)
             }
             Guard::Momentum {
                 var,

@@ -10,8 +10,12 @@ mod common;
 #[test]
 fn a_model_revised_while_running_gets_round_the_wall() {
     let scenario = Scenario::load(common::canonical()).expect("loads");
-    let mut options = qcm_scenario::ExploreOptions::new(48_000, Policy::Guided);
-    options.seed = 1;
+    // Guided seed 2 at 24,000 steps: its bumper relation does not know that the turn toward the
+    // button presses the bumper at the wall (seed 1 at 48,000 steps was the example until the
+    // planner kept its lines clear of the band where driving presses: it no longer needs the
+    // revisions there).
+    let mut options = qcm_scenario::ExploreOptions::new(24_000, Policy::Guided);
+    options.seed = 2;
     let exploration = explore(&scenario, &options, &mut |_| {}).expect("explores");
     let learned = common::with_learned(&scenario, &exploration);
     // Layout 2 of the learning curve's working set: the wall between the robot and the button.
