@@ -215,20 +215,21 @@ impl<'m> Planner<'m> {
             })
         };
         // An approach that the model says may stop itself here wherever the robot is (a bumper
-        // that any drive may press, by a region that bounds no value) is no worse for being
-        // faced first; where the stop has a place (a wall ahead), facing may drive into it.
+        // that any drive may press, by a region that bounds no value from above) is no worse
+        // for being faced first; where the stop has a place (a wall ahead), facing may drive
+        // into it. A range open upward (everywhere farther than some distance, as a revision
+        // at the arena's edge says) is no place.
         let anywhere = |_: VarId| true;
-        let has_place = |k: VarId| {
-            self.change_relation(k)
-                .is_some_and(|r| match r.active(|v| at.get(v)) {
-                    Some(RegionIdx::Listed(i)) => r.regions[i]
-                        .when
-                        .conditions
-                        .iter()
-                        .any(|(_, c)| matches!(c, Condition::InRange(_))),
-                    _ => false,
-                })
-        };
+        let has_place =
+            |k: VarId| {
+                self.change_relation(k)
+                    .is_some_and(|r| match r.active(|v| at.get(v)) {
+                        Some(RegionIdx::Listed(i)) => r.regions[i].when.conditions.iter().any(
+                            |(_, c)| matches!(c, Condition::InRange(r) if r.max().is_finite()),
+                        ),
+                        _ => false,
+                    })
+            };
         // A turn to the tangent past a band round another point (a bearing other than 0,
         // `clear.rs`) is placed by where the band lies, which the check would only repeat with
         // the band's own region: it is judged by the turn alone.
