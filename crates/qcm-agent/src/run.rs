@@ -24,7 +24,13 @@ pub struct AgentOptions {
     /// many times in the same qualitative state (every relation's active region), the row may
     /// give that sign from then on, for the rest of the run ([`AgentRun::revisions`]). A change
     /// that no action is a parent of (a reflex, a latch, the world's perturbation) is not
-    /// revised; `None` never revises.
+    /// revised. The other way round too: where a row of an action's is sure to change a
+    /// discrete value (a press, a grip) at a rate learned from samples (the row's evidence; a
+    /// hand-written rate is not tested), and the run has worked that row in
+    /// that region, in all, so long without the change that its rate makes the wait unlikely
+    /// (under 1% for events that come at that rate at random, [`MISSED`]), the row may give 0
+    /// from then on (the planner no longer counts on it there), as long as another row or region
+    /// still gives that change for sure. `None` never revises.
     pub revise_after: Option<u32>,
     /// Steps after which the run stops and fails (default 3000).
     pub max_steps: u64,
@@ -130,6 +136,7 @@ pub fn run<W: World>(
     // how often.
     let mut current = std::borrow::Cow::Borrowed(model);
     let mut surprises = Surprises::default();
+    let mut waits = Waits::default();
     let mut revisions = Vec::new();
     // The state and the signs of the last step (buffers kept from step to step).
     let mut prev = State::from_fn(model, |_| None);
@@ -174,10 +181,18 @@ pub fn run<W: World>(
                     }
                 }
                 n_missing += u64::from(missing);
+                let stepped_now = std::mem::take(&mut stepped);
                 if let Some(after) = options.revise_after
-                    && std::mem::take(&mut stepped)
+                    && stepped_now
                     && let Some(r) = surprise(model, binding, &prev, &state, &prev_signs)
                     && surprises.count(model, &prev, &r) >= after
+                {
+                    break Err(r);
+                }
+                if options.revise_after.is_some()
+                    && stepped_now
+                    && let Some(r) =
+                        waits.missed(model, binding, &prev, &state, &prev_signs, world.step_s())
                 {
                     break Err(r);
                 }
@@ -352,6 +367,138 @@ impl Surprises {
     }
 }
 
+/// How unlikely a wait must be before a sure change that does not come is revised: the run has
+/// worked the row, in all, for `-ln(MISSED)` times its expected time between changes (4.6 of
+/// them for 1%).
+pub const MISSED: f64 = 0.01;
+
+/// The time each (relation, region, row) sure to change a discrete value has been worked without
+/// the change, over the run.
+#[derive(Default)]
+struct Waits(Vec<(WaitKey, f64)>);
+
+/// A row of a region of a relation.
+type WaitKey = (RelId, RegionIdx, Vec<Sign>);
+
+impl Waits {
+    /// Counts the step from `before` to `after` (under the actions' `signs`, `step_s` long) for
+    /// every discrete value whose change the row is sure of in its region (one sign, not 0, at a
+    /// declared rate): the wait grows where the value did not change, and ends where it changed.
+    /// Returns a revision (the row may give 0) for the first wait grown past what the rate makes
+    /// likely ([`MISSED`]).
+    fn missed(
+        &mut self,
+        model: &Model,
+        binding: &Binding,
+        before: &State,
+        after: &State,
+        signs: &[Option<Sign>],
+        step_s: f64,
+    ) -> Option<Surprise> {
+        for (k, x, y) in discrete_steps(model, binding, before, after) {
+            let Some((rel, relation, region, row)) = worked(model, binding, k, before, signs)
+            else {
+                continue;
+            };
+            let RegionIdx::Listed(i) = region else {
+                continue;
+            };
+            let Some(sure) = relation
+                .table(region)
+                .and_then(|t| t.eval(&row))
+                .and_then(|o| o.single())
+            else {
+                continue;
+            };
+            let next = Sign::of(f64::from(Sign::of(x).value() + sure.value()));
+            let here = &relation.regions[i];
+            let rate = here.rate(&row).map_or(0.0, |r| r.per_s);
+            // A rate measured from samples (a learned row's evidence), not one written by hand:
+            // a declared rate is a designer's round figure, not a frequency to test a wait by.
+            let measured = here.evidence.iter().any(|(r, n)| *r == row && *n > 0.0);
+            if sure == Sign::Zero || !model.signs_of(k).contains(next) || rate <= 0.0 || !measured {
+                continue;
+            }
+            // Only a row the relation can spare: another row or region still gives the sign for
+            // sure, so the planner is left a way to bring the change about.
+            let spare = relation.regions.iter().enumerate().any(|(j, r)| {
+                r.table
+                    .inverse(sure)
+                    .iter()
+                    .any(|other| j != i || *other != row)
+            });
+            if !spare {
+                continue;
+            }
+            let key = (rel, region, row);
+            let at = match self.0.iter().position(|(seen, _)| *seen == key) {
+                Some(at) => at,
+                None => {
+                    self.0.push((key, 0.0));
+                    self.0.len() - 1
+                }
+            };
+            if Sign::of(y - x) == sure {
+                self.0[at].1 = 0.0;
+                continue;
+            }
+            self.0[at].1 += step_s;
+            if self.0[at].1 * rate > -MISSED.ln() {
+                let (key, _) = self.0.swap_remove(at);
+                return Some((key.0, key.1, key.2, Sign::Zero));
+            }
+        }
+        None
+    }
+}
+
+/// Each observed discrete value with its values before and after a step.
+fn discrete_steps<'a>(
+    model: &'a Model,
+    binding: &'a Binding,
+    before: &'a State,
+    after: &'a State,
+) -> impl Iterator<Item = (VarId, f64, f64)> + 'a {
+    binding.observed.iter().filter_map(move |(k, _)| {
+        (model.var(*k).kind == qcm_model::VarKind::Discrete)
+            .then(|| Some((*k, before.get(*k)?, after.get(*k)?)))
+            .flatten()
+    })
+}
+
+/// The change relation of `k`, its id, the region active in `before` and the row the step
+/// worked (the actions chosen, the other parents' signs before it), where an action is a parent
+/// of it (a change no action causes is the world's, not the model's to revise).
+fn worked<'m>(
+    model: &'m Model,
+    binding: &Binding,
+    k: VarId,
+    before: &State,
+    signs: &[Option<Sign>],
+) -> Option<(RelId, &'m qcm_model::Relation, RegionIdx, Vec<Sign>)> {
+    let change = model.var(k).change?;
+    let (rel, relation) = (model.relation_id_for(change)?, model.relation_for(change)?);
+    let region = relation.active(|v| before.get(v))?;
+    if !relation
+        .parents
+        .iter()
+        .any(|p| binding.actions.contains(&Some(*p)))
+    {
+        return None;
+    }
+    let row: Option<Vec<Sign>> = relation
+        .parents
+        .iter()
+        .map(
+            |p| match binding.actions.iter().position(|a| *a == Some(*p)) {
+                Some(i) => signs.get(i).copied().flatten(),
+                None => before.get(*p).map(Sign::of),
+            },
+        )
+        .collect();
+    Some((rel, relation, region, row?))
+}
+
 /// A discrete value that changed against the model: the relation of its change, the region
 /// active before the step, the row the step worked (the actions chosen, the other parents'
 /// signs before it), and the sign seen, where the row does not allow it.
@@ -362,48 +509,14 @@ fn surprise(
     after: &State,
     signs: &[Option<Sign>],
 ) -> Option<Surprise> {
-    for (k, _) in &binding.observed {
-        if model.var(*k).kind != qcm_model::VarKind::Discrete {
-            continue;
-        }
-        let (Some(x), Some(y)) = (before.get(*k), after.get(*k)) else {
-            continue;
-        };
+    for (k, x, y) in discrete_steps(model, binding, before, after) {
         let seen = Sign::of(y - x);
         if seen == Sign::Zero {
             continue;
         }
-        let Some(change) = model.var(*k).change else {
-            continue;
-        };
-        let (Some(rel), Some(relation)) =
-            (model.relation_id_for(change), model.relation_for(change))
-        else {
-            continue;
-        };
-        let Some(region) = relation.active(|v| before.get(v)) else {
-            continue;
-        };
         // Only what an action of the robot's brings about is the model's to revise: a change
         // no action causes (a reflex, a latch, the world's perturbation) is left to the world.
-        if !relation
-            .parents
-            .iter()
-            .any(|p| binding.actions.contains(&Some(*p)))
-        {
-            continue;
-        }
-        let row: Option<Vec<Sign>> = relation
-            .parents
-            .iter()
-            .map(
-                |p| match binding.actions.iter().position(|a| *a == Some(*p)) {
-                    Some(i) => signs.get(i).copied().flatten(),
-                    None => before.get(*p).map(Sign::of),
-                },
-            )
-            .collect();
-        let Some(row) = row else {
+        let Some((rel, relation, region, row)) = worked(model, binding, k, before, signs) else {
             continue;
         };
         if relation

@@ -291,13 +291,20 @@ fn report_of(
                 qcm_model::RegionIdx::Listed(i) => format!("region {}", i + 1),
                 qcm_model::RegionIdx::Otherwise => "otherwise".to_owned(),
             };
+            let why = if r.sign == qcm_algebra::Sign::Zero {
+                "the change it is sure of there did not come for longer than its learned rate makes likely".to_owned()
+            } else {
+                format!(
+                    "seen {} times in one state where the model said it cannot",
+                    scenario.file.spec.control.revise_after
+                )
+            };
             format!(
-                "after step {}: {} may be {} under {} in its {region} (seen {} times in one state where the model said it cannot)",
+                "after step {}: {} may be {} under {} in its {region} ({why})",
                 r.step,
                 model.name(relation.target),
                 r.sign,
                 row.join(", "),
-                scenario.file.spec.control.revise_after,
             )
         })
         .collect();

@@ -1,34 +1,40 @@
 //! Revising the model as it runs: a learned model that does not know that the turn toward the
 //! button presses the bumper at the wall loops there for the whole budget; revised after it has
 //! seen its turns press and free the bumper twice in one state, the same run completes the task,
-//! and its report says which rows were revised.
+//! and its report says which rows were revised. And a learned grip that does not come is given
+//! up once the wait is longer than its learned rate makes likely.
 
-use qcm_scenario::{Policy, Scenario, explore, random_layout, run, with_layout};
+use qcm_scenario::{Policy, Report, Scenario, explore, random_layout, run, with_layout};
 
 mod common;
 
+/// The model that `steps` guided steps of `seed` learn, run on `layout` of the learning curve's
+/// working set without revisions and with them (after two surprises in one state).
+fn without_and_with_revisions(seed: u64, steps: u64, layout: usize) -> (Report, Report) {
+    let scenario = Scenario::load(common::canonical()).expect("loads");
+    let mut options = qcm_scenario::ExploreOptions::new(steps, Policy::Guided);
+    options.seed = seed;
+    let exploration = explore(&scenario, &options, &mut |_| {}).expect("explores");
+    let learned = common::with_learned(&scenario, &exploration);
+    let layout = random_layout(&scenario.file.spec.world, 8, layout).expect("room for it");
+    let mut on_layout = with_layout(&learned, layout);
+    on_layout.file.spec.control.revise_after = 0;
+    let fixed = run(&on_layout).expect("runs").report;
+    on_layout.file.spec.control.revise_after = 2;
+    let revised = run(&on_layout).expect("runs").report;
+    (fixed, revised)
+}
+
 #[test]
 fn a_model_revised_while_running_gets_round_the_wall() {
-    let scenario = Scenario::load(common::canonical()).expect("loads");
     // Guided seed 2 at 24,000 steps: its bumper relation does not know that the turn toward the
     // button presses the bumper at the wall (seed 1 at 48,000 steps was the example until the
     // planner kept its lines clear of the band where driving presses: it no longer needs the
-    // revisions there).
-    let mut options = qcm_scenario::ExploreOptions::new(24_000, Policy::Guided);
-    options.seed = 2;
-    let exploration = explore(&scenario, &options, &mut |_| {}).expect("explores");
-    let learned = common::with_learned(&scenario, &exploration);
-    // Layout 2 of the learning curve's working set: the wall between the robot and the button.
-    let layout = random_layout(&scenario.file.spec.world, 8, 2).expect("room for it");
-    let mut on_layout = with_layout(&learned, layout);
-
-    on_layout.file.spec.control.revise_after = 0;
-    let fixed = run(&on_layout).expect("runs").report;
+    // revisions there). Layout 2 of the working set: the wall between the robot and the button.
+    let (fixed, revised) = without_and_with_revisions(2, 24_000, 2);
     assert!(!fixed.success, "{}", qcm_scenario::summary(&fixed));
     assert!(fixed.revisions.is_empty());
 
-    on_layout.file.spec.control.revise_after = 2;
-    let revised = run(&on_layout).expect("runs").report;
     assert!(revised.success, "{}", qcm_scenario::summary(&revised));
     assert!(
         revised
@@ -40,4 +46,25 @@ fn a_model_revised_while_running_gets_round_the_wall() {
     );
     let text = qcm_scenario::summary(&revised);
     assert!(text.contains("model revised while running:"), "{text}");
+}
+
+/// The other way round: a learned grip that does not come. Guided seed 6's model at 24,000 steps
+/// says driving on grips the object 0.24 to 0.26 m from it (17 samples, 71% of them gripping);
+/// on layout 1 of the working set it drives there and waits for the grip for the whole run.
+/// Revised once it has driven there for longer than the learned rate of the grip makes likely,
+/// it no longer counts on that row, grips by the others, and completes the task.
+#[test]
+fn a_model_revised_while_running_gives_up_a_grip_that_does_not_come() {
+    let (fixed, revised) = without_and_with_revisions(6, 24_000, 1);
+    assert!(!fixed.success, "{}", qcm_scenario::summary(&fixed));
+    assert!(revised.success, "{}", qcm_scenario::summary(&revised));
+    assert!(
+        revised
+            .revisions
+            .iter()
+            .any(|r| r.contains("d_holding may be 0 under drive = 0")
+                && r.contains("did not come")),
+        "{:?}",
+        revised.revisions
+    );
 }
