@@ -593,9 +593,17 @@ impl<'m> Planner<'m> {
                     matches!(condition, Condition::InRange(range)
                         if range.max() - range.min() < self.step_of(*k))
                 });
+                // A condition that no row of its change can work on where the state is (the
+                // change waits for other conditions first: a held object's distance to where it
+                // goes, while nothing is held) is further off than one a row can work on now.
+                let indirect = unmet
+                    .iter()
+                    .filter(|(k, condition)| !self.workable(*k, condition, state))
+                    .count();
                 (
                     unmet.iter().any(|(k, _)| Some(*k) == changing),
                     stops,
+                    indirect,
                     unmet.len(),
                     sliver,
                 )
@@ -643,6 +651,28 @@ impl<'m> Planner<'m> {
             return;
         }
         self.pursue(chain, &unmet, via, state, plan);
+    }
+
+    /// Whether some row of the active region of `k`'s change gives the sign that moves `k`
+    /// toward `condition` where the state is.
+    fn workable(&self, k: VarId, condition: &Condition, state: &Walk<'_>) -> bool {
+        let Some(x) = state.get(k) else {
+            return false;
+        };
+        let target = match condition {
+            Condition::InRange(range) => Target::Range(*range),
+            Condition::SignIn(signs) => Target::Sign(nearest_sign(*signs, Some(x))),
+        };
+        let sign = match target {
+            Target::Sign(to) => Some(Sign::of(f64::from(to.value() - Sign::of(x).value()))),
+            _ => crate::goal::remaining(target, x, self.model.var(k).angle).map(Sign::of),
+        };
+        let Some(sign) = sign.filter(|s| *s != Sign::Zero) else {
+            return true;
+        };
+        self.change_relation(k)
+            .and_then(|r| r.table(r.active(|v| state.get(v))?))
+            .is_some_and(|t| t.can_yield(sign))
     }
 
     /// The relation of `var`'s change, where the model has one.
