@@ -63,7 +63,9 @@ impl<'m> Planner<'m> {
     /// The facing subgoal that [`Self::face_first`] would pursue before `var` (whose change is
     /// `change`, whose bearing no link of the chain is about) is decreased from the chain's
     /// `last` link, or `None` when facing is not needed; it is pursued only where it pays
-    /// ([`Self::pays_to_face`]). A function of the state alone.
+    /// ([`Self::pays_to_face`]). Where a band round another point must be kept clear of
+    /// (`clear.rs`), the subgoal turns the bearing to the tangent past it instead of to 0, or is
+    /// `None` when the line as it is passes. A function of the state alone.
     pub(crate) fn face_candidate(
         &self,
         var: VarId,
@@ -170,9 +172,9 @@ impl<'m> Planner<'m> {
         (!self.holds(&face, state)).then_some(face)
     }
 
-    /// Whether turning `bearing` to face pays before decreasing the distance whose change is
-    /// `change`: once faced, the approach can go on, and the turn itself does not stop it. A
-    /// function of the state alone.
+    /// Whether turning the bearing of `face` to its target (0, or a tangent) pays before
+    /// decreasing the distance whose change is `change`: once faced, the approach can go on, and
+    /// the turn itself does not stop it. A function of the state alone.
     pub(crate) fn pays_to_face(&self, face: &Subgoal, change: VarId, state: &State) -> bool {
         let desired = Sign::Minus;
         let bearing = face.var;
@@ -240,7 +242,7 @@ impl<'m> Planner<'m> {
         !facing_blocks && !self.turn_stops(bearing, to, relation, desired, state)
     }
 
-    /// Whether every row that turns `bearing` toward 0 may itself stop the approach (`relation`,
+    /// Whether every row that turns `bearing` toward `to` may itself stop the approach (`relation`,
     /// for `desired`): the turn may move a sign condition of the approach's active region out of
     /// its set, and with the variable at that sign no row that gives `desired` now gives it
     /// alone (a turn that presses the bumper against what the robot has just turned free of,
@@ -316,7 +318,7 @@ impl<'m> Planner<'m> {
             .reduce(f64::min)
     }
 
-    /// The state once `bearing` has been turned to 0 by the fastest row that turns it, predicted
+    /// The state once `bearing` has been turned to `to` by the fastest row that turns it, predicted
     /// from the declared rates: each of the `needed` values that row moves (at its declared
     /// rate) moves for as long as the turn takes; the others are left as they are. The values
     /// that change, to lay over the state (a copy of the whole state would cost as much as the
