@@ -419,17 +419,6 @@ impl Waits {
             if sure == Sign::Zero || !model.signs_of(k).contains(next) || rate <= 0.0 || !measured {
                 continue;
             }
-            // Only a row the relation can spare: another row or region still gives the sign for
-            // sure, so the planner is left a way to bring the change about.
-            let spare = relation.regions.iter().enumerate().any(|(j, r)| {
-                r.table
-                    .inverse(sure)
-                    .iter()
-                    .any(|other| j != i || *other != row)
-            });
-            if !spare {
-                continue;
-            }
             let key = (rel, region, row);
             let at = match self.0.iter().position(|(seen, _)| *seen == key) {
                 Some(at) => at,
@@ -443,7 +432,18 @@ impl Waits {
                 continue;
             }
             self.0[at].1 += step_s;
-            if self.0[at].1 * rate > -MISSED.ln() {
+            // Only a row the relation can spare: another row or region still gives the sign for
+            // sure, so the planner is left a way to bring the change about.
+            let spare = || {
+                let row = &self.0[at].0.2;
+                relation.regions.iter().enumerate().any(|(j, r)| {
+                    r.table
+                        .inverse(sure)
+                        .iter()
+                        .any(|other| j != i || other != row)
+                })
+            };
+            if self.0[at].1 * rate > -MISSED.ln() && spare() {
                 let (key, _) = self.0.swap_remove(at);
                 return Some((key.0, key.1, key.2, Sign::Zero));
             }
