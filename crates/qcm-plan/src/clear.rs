@@ -86,8 +86,6 @@ impl<'m> Planner<'m> {
             let Some(change) = self.change_relation(*k) else {
                 continue;
             };
-            let now = Sign::of(x).value();
-            let domain = self.model.signs_of(*k);
             for stop in &change.regions {
                 let stops = rows.iter().all(|row| {
                     let Some(outputs) =
@@ -95,12 +93,8 @@ impl<'m> Planner<'m> {
                     else {
                         return false;
                     };
-                    outputs.iter().any(|s| {
-                        let next = Sign::of(f64::from(now + s.value()));
-                        s != Sign::Zero
-                            && domain.contains(next)
-                            && !signs.contains(next)
-                            && !self.goes_on(relation, row, desired, (*k, next), state)
+                    self.moves_out(*k, x, *signs, outputs, |next| {
+                        !self.goes_on(relation, row, desired, (*k, next), state)
                     })
                 });
                 if !stops {

@@ -338,10 +338,7 @@ impl<'m> Planner<'m> {
         plan: &mut Plan,
     ) {
         for (ctx, condition) in unmet {
-            let target = match condition {
-                Condition::InRange(range) => Target::Range(*range),
-                Condition::SignIn(signs) => Target::Sign(nearest_sign(*signs, state.get(*ctx))),
-            };
+            let target = condition_target(condition, state.get(*ctx));
             self.follow(chain, Subgoal { var: *ctx, target }, via, state, plan);
         }
     }
@@ -659,17 +656,11 @@ impl<'m> Planner<'m> {
         let Some(x) = state.get(k) else {
             return false;
         };
-        let target = match condition {
-            Condition::InRange(range) => Target::Range(*range),
-            Condition::SignIn(signs) => Target::Sign(nearest_sign(*signs, Some(x))),
-        };
-        let sign = match target {
-            Target::Sign(to) => Some(Sign::of(f64::from(to.value() - Sign::of(x).value()))),
-            _ => crate::goal::remaining(target, x, self.model.var(k).angle).map(Sign::of),
-        };
-        let Some(sign) = sign.filter(|s| *s != Sign::Zero) else {
+        let target = condition_target(condition, Some(x));
+        let Some(step) = crate::goal::remaining(target, x, self.model.var(k).angle) else {
             return true;
         };
+        let sign = Sign::of(step);
         self.change_relation(k)
             .and_then(|r| r.table(r.active(|v| state.get(v))?))
             .is_some_and(|t| t.can_yield(sign))
@@ -756,6 +747,15 @@ impl<'m> Planner<'m> {
         if (plan.proposals.len(), plan.blocked.len(), plan.waiting.len()) == before {
             plan.block(chain, Reason::OnLandmark);
         }
+    }
+}
+
+/// The target that meets a region's condition from the current value: its range, or the sign
+/// of the set nearest the current one.
+fn condition_target(condition: &Condition, current: Option<f64>) -> Target {
+    match condition {
+        Condition::InRange(range) => Target::Range(*range),
+        Condition::SignIn(signs) => Target::Sign(nearest_sign(*signs, current)),
     }
 }
 

@@ -437,17 +437,27 @@ impl<'m> Planner<'m> {
                 let Some(outputs) = self.effect(*k, by, row, state) else {
                     return false;
                 };
-                // A change that would take the variable out of its own domain does not happen.
-                let now = Sign::of(x).value();
-                let domain = self.model.signs_of(*k);
-                outputs.iter().any(|s| {
-                    let next = Sign::of(f64::from(now + s.value()));
-                    s != Sign::Zero
-                        && domain.contains(next)
-                        && !signs.contains(next)
-                        && stops((*k, next))
-                })
+                self.moves_out(*k, x, *signs, outputs, |next| stops((*k, next)))
             })
+    }
+
+    /// Whether one of the signs `outputs` of `k`'s change moves `k` (now `x`) out of `signs`,
+    /// to a sign for which `stops` holds. A change that would take the variable out of its own
+    /// domain does not happen.
+    pub(crate) fn moves_out(
+        &self,
+        k: VarId,
+        x: f64,
+        signs: SignSet,
+        outputs: SignSet,
+        stops: impl Fn(Sign) -> bool,
+    ) -> bool {
+        let now = Sign::of(x).value();
+        let domain = self.model.signs_of(k);
+        outputs.iter().any(|s| {
+            let next = Sign::of(f64::from(now + s.value()));
+            s != Sign::Zero && domain.contains(next) && !signs.contains(next) && stops(next)
+        })
     }
 
     /// Whether `row` of `relation` still gives `desired` alone once the discrete variable `k`
