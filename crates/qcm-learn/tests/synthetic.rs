@@ -756,6 +756,87 @@ fn an_explorer_that_merely_turns_back_makes_no_barrier() {
     assert!(!contexts(d_x).contains(&"g".to_owned()), "{d_x:#?}");
 }
 
+/// Pushes of `x` down, 0.005 a step: under the open gate (`g = 0`) from 0.9 down to 0.1 in
+/// six episodes; under the shut gate from 0.9 until the world stops it at each of `floors` (a
+/// stay of 30 steps, the push held after the stop), and in as many episodes again only turning
+/// back by the agent's choice above 0.6 (which says nothing of where the world stops it).
+fn floors_trace(floors: &[f64]) -> Trace {
+    let mut trace = Trace::new(vec!["u".into(), "x".into(), "g".into()]);
+    let mut push_down = |g: f64, floor: f64, hold: usize| {
+        trace.start_episode();
+        let mut x: f64 = 0.9;
+        while x > floor + 1e-9 {
+            trace.push(vec![-1.0, x, g]);
+            x = (x - 0.005).max(floor);
+        }
+        for _ in 0..hold {
+            trace.push(vec![-1.0, x, g]);
+        }
+        // Then up again, for the push the other way.
+        for _ in 0..20 {
+            trace.push(vec![1.0, x, g]);
+            x += 0.005;
+        }
+        trace.push(vec![0.0, x, g]);
+    };
+    for _ in 0..6 {
+        push_down(0.0, 0.1, 0);
+    }
+    for &floor in floors {
+        push_down(1.0, floor, 30);
+    }
+    for _ in floors {
+        push_down(1.0, 0.6, 0);
+    }
+    trace
+}
+
+#[test]
+fn two_stops_at_one_place_make_a_barrier_where_the_world_stops_nothing_else() {
+    // Two carries stopped at 0.5 under the shut gate, and no other stop: a barrier of two.
+    let learned = learn(
+        &schema(GATED),
+        &floors_trace(&[0.5, 0.5]),
+        &LearnOptions::default(),
+    )
+    .unwrap();
+    let d_x = relation(&learned, "d_x");
+    assert!(contexts(d_x).contains(&"g".to_owned()), "{d_x:#?}");
+    assert!(
+        d_x.landmarks
+            .iter()
+            .any(|l| l.var == "x" && (l.value - 0.5).abs() <= l.error.max(1e-6)),
+        "{:#?}",
+        d_x.landmarks
+    );
+    let down = |x: f64, g: f64| output(&learned, "d_x", &[("x", x), ("g", g)], &[Sign::Minus]);
+    assert_eq!(down(0.3, 0.0).as_deref(), Some("-"));
+    assert_ne!(down(0.3, 1.0).as_deref(), Some("-"), "{d_x:#?}");
+}
+
+#[test]
+fn two_stops_together_among_many_elsewhere_make_no_barrier() {
+    // The world stops the push at 16 places under the shut gate; the lowest two lie within a
+    // step of each other by chance. Two of 16 stops at the far end is no barrier (three would
+    // be, as the rule of three stops has it).
+    let mut floors = vec![0.3, 0.304];
+    floors.extend((0..14).map(|k| 0.35 + 0.035 * f64::from(k)));
+    let learned = learn(
+        &schema(GATED),
+        &floors_trace(&floors),
+        &LearnOptions::default(),
+    )
+    .unwrap();
+    let d_x = relation(&learned, "d_x");
+    assert!(
+        !d_x.landmarks
+            .iter()
+            .any(|l| l.var == "x" && (l.value - 0.3).abs() <= 0.01),
+        "{:#?}",
+        d_x.landmarks
+    );
+}
+
 const BLURRED: &str = r#"(name: "blurred", actions: [(name: "u")],
     states: [(name: "c", min: -1.0, max: 1.0), (name: "y", min: -100.0, max: 100.0)])"#;
 

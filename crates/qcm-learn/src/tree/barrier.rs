@@ -14,7 +14,12 @@
 //! - on one side of the cut, the push never takes `x` past an extreme `e` in the direction of
 //!   `s`, and at least [`MIN_STOPS`] stays (runs of consecutive pushing steps with the same
 //!   actions) end within `δ` of `e` *with the actions unchanged*: the world ended them (at the
-//!   next step the value stopped moving, or the state left the push), not the agent;
+//!   next step the value stopped moving, or the state left the push), not the agent. Two such
+//!   stays are enough where they are unlikely to lie together by chance: of the stays the world
+//!   ended on that side, wherever they ended, few enough that another falling within `δ` of the
+//!   extreme has a chance under [`PAIR_CHANCE`] were they spread evenly over where the push went
+//!   (a tour that carried a load into a standing wall twice, and into the arena's edges at a few
+//!   other places);
 //! - on the other side, at least [`MIN_PASSES`] stays of the push take `x` beyond `e` by more
 //!   than `δ`.
 //!
@@ -34,6 +39,10 @@ use super::{Bound, Grower, Landmark, interval_bounds, read_row};
 
 /// Stays that must end at the same place, with the actions unchanged, to make a barrier.
 pub const MIN_STOPS: usize = 3;
+
+/// How unlikely by chance two stops at one place must be to make a barrier of two (see
+/// [`unlikely_pair`]).
+pub const PAIR_CHANCE: f64 = 0.05;
 
 /// Stays on the other side of the context's cut that must go past it.
 pub const MIN_PASSES: usize = 3;
@@ -188,17 +197,28 @@ impl Grower<'_> {
         steps.sort_by(f64::total_cmp);
         let delta = (3.0 * steps[steps.len() / 2]).max(self.options.resolution);
         let tuple = |i: u32| self.samples.tuple[i as usize];
-        let ended_by_world = |stay: &&Vec<u32>| {
-            let Some(&last) = stay.last() else {
-                return false;
-            };
-            if beyond(sign, extreme, value(last)) > delta {
-                return false;
-            }
-            self.next_sample(last)
-                .is_some_and(|next| tuple(next) == tuple(last) && !push[next as usize])
-        };
-        if stays.iter().filter(ended_by_world).count() < MIN_STOPS {
+        // Where the stays the world ended (the next step under the same actions no longer
+        // pushes) ended.
+        let ends: Vec<f64> = stays
+            .iter()
+            .filter_map(|stay| {
+                let &last = stay.last()?;
+                self.next_sample(last)
+                    .is_some_and(|next| tuple(next) == tuple(last) && !push[next as usize])
+                    .then(|| value(last))
+            })
+            .collect();
+        let at_extreme = ends
+            .iter()
+            .filter(|&&end| beyond(sign, extreme, end) <= delta)
+            .count();
+        let (lo, hi) = stopped
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &i| {
+                (lo.min(value(i)), hi.max(value(i)))
+            });
+        if at_extreme < MIN_STOPS && !(at_extreme == 2 && unlikely_pair(ends.len(), hi - lo, delta))
+        {
             return None;
         }
         let passes = self
@@ -307,4 +327,19 @@ impl Grower<'_> {
             self.members.insert(l + k, inside);
         }
     }
+}
+
+/// Whether two stops within `delta` of the farthest place the push reached are unlikely by
+/// chance, of the `ends` stays the world ended while the push went over a `span` of the value:
+/// were those ends spread evenly over the span, the chance that another falls within `delta`
+/// of the farthest is `1 - (1 - delta / span)^(ends - 1)`, and it must be below
+/// [`PAIR_CHANCE`]. The world stopping the value at one place twice, and at few other places,
+/// is a barrier; two stops that happen to lie together among many, at the edges of where the
+/// value went, are not.
+fn unlikely_pair(ends: usize, span: f64, delta: f64) -> bool {
+    if ends < 2 || span <= delta {
+        return false;
+    }
+    let chance = 1.0 - (1.0 - delta / span).powi(ends as i32 - 1);
+    chance < PAIR_CHANCE
 }
