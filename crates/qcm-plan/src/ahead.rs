@@ -98,7 +98,13 @@ impl<'m> Planner<'m> {
                 .filter(|(_, r)| r.table.can_yield(desired) && r.seen_at(var, at))
                 .map(|(idx, r)| (idx, r.when.unmet(|k| value(*k))))
                 .filter(|(_, unmet)| unmet.iter().all(|(k, _)| *k != var))
-                .min_by_key(|(_, unmet)| unmet.len());
+                // A way back (see `Planner::bounces`) after the ways on.
+                .min_by_key(|(idx, unmet)| {
+                    (
+                        self.bounces(relation, *idx, desired, unmet, state),
+                        unmet.len(),
+                    )
+                });
             let Some((region, unmet)) = best else {
                 continue;
             };

@@ -4,7 +4,7 @@ use std::cell::RefCell;
 use std::cmp::Ordering;
 
 use qcm_algebra::{Condition, Interval, Sign, SignSet};
-use qcm_model::{Model, Region, RegionIdx, RelId, Relation, VarId, VarKind};
+use qcm_model::{Model, Region, RegionIdx, RelId, Relation, VarId, VarKind, wrap_deg};
 
 use crate::ahead::goes_all_the_way;
 use crate::goal::{Goal, Subgoal, Target, remaining};
@@ -580,7 +580,7 @@ impl<'m> Planner<'m> {
                     .unwrap_or(&r.when.conditions);
                 (idx, unmet_in(conditions, value))
             })
-            .min_by_key(|(_, unmet)| {
+            .min_by_key(|(idx, unmet)| {
                 let stops = heading.is_some_and(|(x, from, to)| {
                     !goes_all_the_way(relation, unmet, x, (from, to), sign, state)
                 });
@@ -597,9 +597,13 @@ impl<'m> Planner<'m> {
                     .iter()
                     .filter(|(k, condition)| !self.workable(*k, condition, state))
                     .count();
+                // A region every row of which would take the state back out the way it came in
+                // (see `bounces`) is a way back, not on: after regions that are ways on.
+                let bounces = self.bounces(relation, *idx, sign, unmet, state);
                 (
                     unmet.iter().any(|(k, _)| Some(*k) == changing),
                     stops,
+                    bounces,
                     indirect,
                     unmet.len(),
                     sliver,
@@ -675,6 +679,69 @@ impl<'m> Planner<'m> {
     /// [`PlanOptions::step_s`]).
     fn step_of(&self, var: VarId) -> f64 {
         step_of(self.model, self.options.step_s, var)
+    }
+
+    /// Whether region `idx` of `relation` is a way back rather than a way on, for the change
+    /// `sign`: for one of its `unmet` range bounds, every row of the region that gives the sign
+    /// moves the bound's value back the way the state comes from, where the state enters the
+    /// range, at least half as fast as the fastest row brings it in. The region is then left by
+    /// the border it is entered by, about as soon as it is entered: turning toward a place
+    /// swings a held load nearer it only until the place is ahead, and a region entered from
+    /// there by turning away, to be worked by turning back, leaves the load where it was. (A
+    /// drive that moves a bearing back slowly while a turn brought it in keeps the state in the
+    /// region for most of the time: a way on.) Rates a model does not declare count as alike.
+    pub(crate) fn bounces(
+        &self,
+        relation: &Relation,
+        idx: usize,
+        sign: Sign,
+        unmet: &[&(VarId, Condition)],
+        state: &Walk<'_>,
+    ) -> bool {
+        let rows = relation.regions[idx].table.inverse(sign);
+        !rows.is_empty()
+            && unmet.iter().any(|(k, condition)| {
+                let (Condition::InRange(range), Some(x)) = (condition, state.get(*k)) else {
+                    return false;
+                };
+                let angle = self.model.var(*k).angle;
+                let target = condition_target(condition, Some(x));
+                let Some(step) = remaining(target, x, angle).filter(|s| *s != 0.0) else {
+                    return false;
+                };
+                let toward = Sign::of(step);
+                // The fastest way in: the rows of the value's change that move it toward the
+                // range where the state is.
+                let Some(k_relation) = self.change_relation(*k) else {
+                    return false;
+                };
+                let way_in = k_relation
+                    .active(|v| state.get(v))
+                    .and_then(|r| k_relation.table(r))
+                    .map(|t| t.inverse(toward))
+                    .unwrap_or_default()
+                    .iter()
+                    .map(|row| self.rate_of(*k, k_relation, row, state))
+                    .fold(0.0, f64::max);
+                // Just inside the range, at the border the state crosses.
+                let inside = (range.max() - range.min()).min(1e-6) / 2.0;
+                let entry = x + step + inside.copysign(step);
+                let entry = if angle { wrap_deg(entry) } else { entry };
+                let mut overlay = state.overlay.to_vec();
+                overlay.push((*k, entry));
+                let entered = Walk {
+                    overlay: &overlay,
+                    ..*state
+                };
+                let back = SignSet::from(-toward);
+                let as_fast =
+                    |rate: f64| !rate.is_finite() || !way_in.is_finite() || rate >= way_in / 2.0;
+                way_in > 0.0
+                    && rows.iter().all(|row| {
+                        self.effect(*k, relation, row, &entered) == Some(back)
+                            && as_fast(self.rate_of(*k, relation, row, &entered))
+                    })
+            })
     }
 
     /// Whether every one of `rows` (of `relation`) moves `k` away from the range of `condition`
