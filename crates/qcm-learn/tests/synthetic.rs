@@ -840,6 +840,58 @@ fn two_stops_together_among_many_elsewhere_make_no_barrier() {
 const BLURRED: &str = r#"(name: "blurred", actions: [(name: "u")],
     states: [(name: "c", min: -1.0, max: 1.0), (name: "y", min: -100.0, max: 100.0)])"#;
 
+const NEAREST: &str = r#"(name: "nearest", actions: [(name: "u")],
+    states: [(name: "c", min: -1.0, max: 1.0), (name: "x", min: -100.0, max: 100.0)])"#;
+
+#[test]
+fn a_narrow_band_that_behaves_otherwise_is_no_blur() {
+    // A load turned toward its target with exact sensors, `c` the target's bearing: `u = -`
+    // and `u = +` turn, `u = 0` drives. Below 0, turning `+` brings the load nearer and `-`
+    // takes it away, and driving brings it nearer; above 0.15 the turns are the other way
+    // round and driving takes it away. In the band between, where the target is ahead, driving
+    // brings it nearer (as below), turning `+` takes it away (as above), and turning `-` either
+    // (the nearest point lies in the band). That last row reads as a mixture of the two sides,
+    // as a sensor's blur would make it; but handing the band's samples to the sides would
+    // change how they read (driving above 0.15, turning `+` below 0): the band is a region.
+    let learned = learn(
+        &schema(NEAREST),
+        &trace(&["u", "c", "x"], 6000, &mut Rng(71), |rng| {
+            let (u, c) = (rng.sign(), rng.range(-1.0, 1.0));
+            let sign = if c < 0.0 {
+                if u > 0.0 {
+                    -1.0
+                } else if u < 0.0 {
+                    1.0
+                } else {
+                    -1.0
+                }
+            } else if c < 0.15 {
+                let either = if rng.next() < 0.5 { 1.0 } else { -1.0 };
+                if u > 0.0 {
+                    1.0
+                } else if u < 0.0 {
+                    either
+                } else {
+                    -1.0
+                }
+            } else if u == 0.0 {
+                1.0
+            } else {
+                u
+            };
+            (vec![u, c, 0.0], vec![u, c, 0.01 * sign])
+        }),
+        &LearnOptions::default(),
+    )
+    .expect("learns");
+    let d_x = relation(&learned, "d_x");
+    let at = |c: f64, u: Sign| output(&learned, "d_x", &[("c", c)], &[u]);
+    assert_eq!(at(0.07, Sign::Zero).as_deref(), Some("-"), "{d_x:#?}");
+    assert_eq!(at(0.07, Sign::Plus).as_deref(), Some("+"), "{d_x:#?}");
+    assert_eq!(at(0.5, Sign::Zero).as_deref(), Some("+"), "{d_x:#?}");
+    assert_eq!(at(-0.5, Sign::Plus).as_deref(), Some("-"), "{d_x:#?}");
+}
+
 /// Gaussian noise by the Box-Muller transform.
 fn gauss(rng: &mut Rng, sigma: f64) -> f64 {
     let (a, b) = (rng.next().max(1e-12), rng.next());

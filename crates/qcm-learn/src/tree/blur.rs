@@ -12,7 +12,11 @@
 //! (by the span of their samples), every row it has reads as a sign the one neighbour or the
 //! other gives for that row, and at least one row where they differ reads as both (a mixture,
 //! not a behaviour of its own: a dead zone that reads `0` between `+` and `-` is a region and
-//! stays, and so is a band whose rows each read as one side, a staircase). The band then
+//! stays, and so is a band whose rows each read as one side, a staircase), and handing its
+//! samples to the side of its middle they lie on leaves every row of both sides reading as it
+//! did (a blur moves a few readings across the border; a band whose samples would change how a
+//! side reads holds a behaviour of its own, such as a held load nearest its target where the
+//! target is ahead, where one turn may take it either way but driving brings it nearer). The band then
 //! becomes one landmark in its middle, with half its width (plus the larger uncertainty of its
 //! two landmarks) as the uncertainty, and its samples go to the side of it they lie on.
 
@@ -84,7 +88,11 @@ impl Grower<'_> {
                     continue;
                 };
                 let wider = |l: usize| self.extent(l, var).is_some_and(|(_, w)| w > width);
-                if wider(below) && wider(above) && self.mixes(band, below, above) {
+                if wider(below)
+                    && wider(above)
+                    && self.mixes(band, below, above)
+                    && self.keeps_readings(below, band, above, var)
+                {
                     return Some((below, band, above, var));
                 }
             }
@@ -118,6 +126,37 @@ impl Grower<'_> {
             }
         }
         mixed
+    }
+
+    /// Whether `below` and `above` read every row as they do once they take the band's samples
+    /// on their side of its middle (see [`Self::collapse`]). A sensor's blur moves a few
+    /// readings of each side across the border; a band whose samples would change how a side
+    /// reads holds a behaviour of its own (a held load nearest its target where the target is
+    /// ahead, and turning either way takes it farther), and stays a region.
+    fn keeps_readings(&self, below: usize, band: usize, above: usize, var: usize) -> bool {
+        let (Some(((_, mid_lo), _)), Some(((mid_hi, _), _))) =
+            (self.extent(below, var), self.extent(above, var))
+        else {
+            return false;
+        };
+        let middle = mid_lo + (mid_hi - mid_lo) / 2.0;
+        let values = &self.samples.context[var];
+        let (lower, upper): (Vec<u32>, Vec<u32>) = self.members[band]
+            .iter()
+            .partition(|&&i| values[i as usize] < middle);
+        let read = |visits: &[u32; 3]| read_row(visits, self.options.noise, self.options.events);
+        [(below, lower), (above, upper)]
+            .into_iter()
+            .all(|(l, extra)| {
+                let mut members = self.members[l].clone();
+                members.extend(extra);
+                let visits = self.visits(&members);
+                self.leaves[l]
+                    .visits
+                    .iter()
+                    .zip(&visits)
+                    .all(|(before, after)| read(before).is_none_or(|b| read(after) == Some(b)))
+            })
     }
 
     /// Replaces the band between `below` and `above` by one landmark in its middle.
