@@ -142,7 +142,9 @@ impl<'m> Planner<'m> {
                 let now = state.get(bearing)?;
                 let off_line = d * wrap_deg(now).to_radians().sin().abs();
                 // One more turning step toward 0 would leave the region where the approach works
-                // for one where it does not: as well faced as it can be from inside it.
+                // for one where it does not (no row that gives the approach here gives it
+                // there: a turn that does, swinging a carried load, is no approach): as well
+                // faced as it can be from inside it.
                 let leaves = || {
                     let toward = [(bearing, wrap_deg(now) - step * wrap_deg(now).signum())];
                     let turned = Walk {
@@ -150,10 +152,16 @@ impl<'m> Planner<'m> {
                         ..*state
                     };
                     let beyond = relation.active(|k| turned.get(k));
+                    let approach = relation
+                        .table(region)
+                        .map(|t| t.inverse(desired))
+                        .unwrap_or_default();
                     beyond != Some(region)
-                        && !beyond
-                            .and_then(|r| relation.table(r))
-                            .is_some_and(|t| t.can_yield(desired))
+                        && !beyond.and_then(|r| relation.table(r)).is_some_and(|t| {
+                            approach
+                                .iter()
+                                .any(|row| t.eval(row).and_then(|o| o.single()) == Some(desired))
+                        })
                 };
                 if (off_line <= reach && !face_anyway) || wrap_deg(now).abs() <= floor || leaves() {
                     return None;
