@@ -9,6 +9,11 @@
 //! out than the band's outer bound. Where it would not, the robot turns to the tangent on the
 //! side the target lies, and drives along it until the straight line clears; inside the band,
 //! it turns until the point is a little behind its side, and drives out of the band that way.
+//!
+//! A barrier is such a place too: a region of another distance's change, bounded above on that
+//! distance, in which no row of the approach is known (the learner's barriers: the pushes that
+//! reached it stopped there, as a robot that drives at a place a standing wall surrounds stops
+//! at the wall, whether or not its bumper taught it so). The line keeps clear of it the same way.
 //! Nothing here names a variable: the band, the point and its bearing come from the model's
 //! regions and declarations.
 
@@ -60,9 +65,11 @@ pub(crate) enum Clearing {
 impl<'m> Planner<'m> {
     /// The bands that the approach must keep clear of at `state`: for each sign
     /// condition of the region, the regions of that condition's change in which every such row
-    /// may move it out of its set in a way that stops the approach, that bound one distance to
-    /// another point than the target's (with a declared bearing) from above, and whose other
-    /// conditions hold now. Bands on one distance are merged (the outermost bound).
+    /// may move it out of its set in a way that stops the approach; and for each distance to
+    /// another point, the regions of its own change in which no such row is known (a barrier).
+    /// Each must bound one distance to another point than the target's (with a declared
+    /// bearing) from above, and its other conditions must hold now. Bands on one distance are
+    /// merged (the outermost bound).
     fn bands(&self, approach: Approach<'_>, state: &Walk<'_>) -> Vec<Band> {
         let Approach {
             var,
@@ -100,58 +107,94 @@ impl<'m> Planner<'m> {
                 if !stops {
                     continue;
                 }
-                // The one bounded distance to another point, and every other condition holding.
-                let placed: Vec<(VarId, Interval)> = stop
-                    .when
-                    .conditions
-                    .iter()
-                    .filter_map(|(v, c)| match c {
-                        Condition::InRange(range) => {
-                            let point = self.model.var(*v).bearing?;
-                            (*v != var && point != bearing && range.max().is_finite())
-                                .then_some((*v, *range))
-                        }
-                        Condition::SignIn(_) => None,
-                    })
-                    .collect();
-                let [(dist, range)] = placed[..] else {
+                let Some(band) = self.placed(stop, var, bearing, state) else {
                     continue;
                 };
-                let point = self.model.var(dist).bearing;
-                // A band that holds only within some bearing of straight ahead is entered by a
-                // line that passes the point nearer than its outer bound times the sine of that
-                // bearing (the bearing at which the line meets the outer bound).
-                let within = stop
-                    .when
-                    .conditions
-                    .iter()
-                    .filter(|(v, _)| Some(*v) == point)
-                    .filter_map(|(_, c)| match c {
-                        Condition::InRange(range) => Some(bearing_bound(range)),
-                        Condition::SignIn(_) => None,
-                    })
-                    .fold(90.0, f64::min);
-                let outer = range.max() * within.to_radians().sin();
-                let rest_holds = stop.when.conditions.iter().all(|(v, c)| {
-                    *v == dist || Some(*v) == point || state.get(*v).is_some_and(|x| c.holds(x))
+                merge(&mut bands, band);
+            }
+        }
+        // A barrier on a distance to another point: a region of that distance's change,
+        // bounded above on it, where no row of the approach is known (beyond where the pushes
+        // that reached it stopped).
+        for dist in self.model.ids() {
+            let Some(point) = self.model.var(dist).bearing else {
+                continue;
+            };
+            if dist == var || point == bearing {
+                continue;
+            }
+            let Some(change) = self.change_relation(dist) else {
+                continue;
+            };
+            for stop in &change.regions {
+                let unknown = rows.iter().all(|row| {
+                    row_for(change, relation, row)
+                        .is_some_and(|sub| stop.table.eval(&sub).is_none())
                 });
-                if !rest_holds {
+                if !unknown {
                     continue;
                 }
-                match bands.iter_mut().find(|b| b.dist == dist) {
-                    Some(band) => {
-                        band.inner = band.inner.min(range.min());
-                        band.outer = band.outer.max(outer);
-                    }
-                    None => bands.push(Band {
-                        dist,
-                        inner: range.min(),
-                        outer,
-                    }),
+                if let Some(band) = self
+                    .placed(stop, var, bearing, state)
+                    .filter(|b| b.dist == dist)
+                {
+                    merge(&mut bands, band);
                 }
             }
         }
         bands
+    }
+
+    /// The band a region places round another point: its one range, bounded above, on a
+    /// distance to a point other than the target's (with a declared bearing), with every other
+    /// condition holding now.
+    fn placed(
+        &self,
+        stop: &qcm_model::Region,
+        var: VarId,
+        bearing: VarId,
+        state: &Walk<'_>,
+    ) -> Option<Band> {
+        // The one bounded distance to another point, and every other condition holding.
+        let placed: Vec<(VarId, Interval)> = stop
+            .when
+            .conditions
+            .iter()
+            .filter_map(|(v, c)| match c {
+                Condition::InRange(range) => {
+                    let point = self.model.var(*v).bearing?;
+                    (*v != var && point != bearing && range.max().is_finite())
+                        .then_some((*v, *range))
+                }
+                Condition::SignIn(_) => None,
+            })
+            .collect();
+        let [(dist, range)] = placed[..] else {
+            return None;
+        };
+        let point = self.model.var(dist).bearing;
+        // A band that holds only within some bearing of straight ahead is entered by a
+        // line that passes the point nearer than its outer bound times the sine of that
+        // bearing (the bearing at which the line meets the outer bound).
+        let within = stop
+            .when
+            .conditions
+            .iter()
+            .filter(|(v, _)| Some(*v) == point)
+            .filter_map(|(_, c)| match c {
+                Condition::InRange(range) => Some(bearing_bound(range)),
+                Condition::SignIn(_) => None,
+            })
+            .fold(90.0, f64::min);
+        let outer = range.max() * within.to_radians().sin();
+        let rest_holds = stop.when.conditions.iter().all(|(v, c)| {
+            *v == dist || Some(*v) == point || state.get(*v).is_some_and(|x| c.holds(x))
+        });
+        rest_holds.then_some(Band {
+            dist,
+            inner: range.min(),
+            outer,
+        })
     }
 
     /// What the approach must do to keep clear of the bands round other points
@@ -278,4 +321,15 @@ fn blocked(points: &[(Band, Polar)], target: Polar, heading: f64) -> bool {
     points
         .iter()
         .any(|(band, at)| crosses(*band, *at, target, heading))
+}
+
+/// Adds `band` to `bands`, merged with one on the same distance (the outermost bound).
+fn merge(bands: &mut Vec<Band>, band: Band) {
+    match bands.iter_mut().find(|b| b.dist == band.dist) {
+        Some(b) => {
+            b.inner = b.inner.min(band.inner);
+            b.outer = b.outer.max(band.outer);
+        }
+        None => bands.push(band),
+    }
 }
