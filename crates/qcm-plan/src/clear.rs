@@ -114,8 +114,9 @@ impl<'m> Planner<'m> {
             }
         }
         // A barrier on a distance to another point: a region of that distance's change,
-        // bounded above on it, where no row of the approach is known (beyond where the pushes
-        // that reached it stopped).
+        // bounded above on it and holding with the point ahead, where no row of the approach
+        // is known to bring the point nearer (beyond where the pushes that reached it stopped:
+        // unknown, or a stray sample that says otherwise).
         for dist in self.model.ids() {
             let Some(point) = self.model.var(dist).bearing else {
                 continue;
@@ -127,11 +128,21 @@ impl<'m> Planner<'m> {
                 continue;
             };
             for stop in &change.regions {
-                let unknown = rows.iter().all(|row| {
-                    row_for(change, relation, row)
-                        .is_some_and(|sub| stop.table.eval(&sub).is_none())
+                let ahead = stop.when.conditions.iter().all(|(v, c)| match c {
+                    Condition::InRange(range) if *v == point => range.contains(0.0),
+                    _ => true,
                 });
-                if !unknown {
+                // Known: read from more than one sample (a learned row's evidence; a row of a
+                // hand-written model, which declares none, is known).
+                let nearer = rows.iter().any(|row| {
+                    row_for(change, relation, row).is_some_and(|sub| {
+                        stop.table.eval(&sub).is_some_and(|out| {
+                            let stray = stop.agreeing(&sub).is_some_and(|n| n <= 1.0);
+                            out.contains(Sign::Minus) || !stray
+                        })
+                    })
+                });
+                if !ahead || nearer {
                     continue;
                 }
                 if let Some(band) = self
