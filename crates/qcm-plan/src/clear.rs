@@ -11,9 +11,10 @@
 //! it turns until the point is a little behind its side, and drives out of the band that way.
 //!
 //! A barrier is such a place too: a region of another distance's change, bounded above on that
-//! distance, in which no row of the approach is known (the learner's barriers: the pushes that
-//! reached it stopped there, as a robot that drives at a place a standing wall surrounds stops
-//! at the wall, whether or not its bumper taught it so). The line keeps clear of it the same way.
+//! distance and holding with the point ahead, in which no row of the approach is known to bring
+//! the point nearer (the learner's barriers: the pushes that reached it stopped there, as a
+//! robot that drives at a place a standing wall surrounds stops at the wall, whether or not its
+//! bumper taught it so). The line keeps clear of it the same way.
 //! Nothing here names a variable: the band, the point and its bearing come from the model's
 //! regions and declarations.
 
@@ -66,7 +67,7 @@ impl<'m> Planner<'m> {
     /// The bands that the approach must keep clear of at `state`: for each sign
     /// condition of the region, the regions of that condition's change in which every such row
     /// may move it out of its set in a way that stops the approach; and for each distance to
-    /// another point, the regions of its own change in which no such row is known (a barrier).
+    /// another point, its barriers ([`Self::barriers`]).
     /// Each must bound one distance to another point than the target's (with a declared
     /// bearing) from above, and its other conditions must hold now. Bands on one distance are
     /// merged (the outermost bound).
@@ -113,38 +114,8 @@ impl<'m> Planner<'m> {
                 merge(&mut bands, band);
             }
         }
-        // A barrier on a distance to another point: a region of that distance's change,
-        // bounded above on it and holding with the point ahead, where no row of the approach
-        // is known to bring the point nearer (beyond where the pushes that reached it stopped:
-        // unknown, or a stray sample that says otherwise).
         for dist in self.model.ids() {
-            let Some(point) = self.model.var(dist).bearing else {
-                continue;
-            };
-            if dist == var || point == bearing {
-                continue;
-            }
-            let Some(change) = self.change_relation(dist) else {
-                continue;
-            };
-            for stop in &change.regions {
-                let ahead = stop.when.conditions.iter().all(|(v, c)| match c {
-                    Condition::InRange(range) if *v == point => range.contains(0.0),
-                    _ => true,
-                });
-                // Known: read from more than one sample (a learned row's evidence; a row of a
-                // hand-written model, which declares none, is known).
-                let nearer = rows.iter().any(|row| {
-                    row_for(change, relation, row).is_some_and(|sub| {
-                        stop.table.eval(&sub).is_some_and(|out| {
-                            let stray = stop.agreeing(&sub).is_some_and(|n| n <= 1.0);
-                            out.contains(Sign::Minus) || !stray
-                        })
-                    })
-                });
-                if !ahead || nearer {
-                    continue;
-                }
+            for stop in self.barriers(dist, relation, &rows) {
                 if let Some(band) = self
                     .placed(stop, var, bearing, state)
                     .filter(|b| b.dist == dist)
@@ -154,6 +125,39 @@ impl<'m> Planner<'m> {
             }
         }
         bands
+    }
+
+    /// The barriers on `dist`, a distance to another point than the target's (with a declared
+    /// bearing), for the approach's `rows` of `relation`: the regions of its change that hold
+    /// with the point ahead and where no such row is known to bring the point nearer, beyond
+    /// where the pushes that reached them stopped (the rows unknown, or read from one stray
+    /// sample that says otherwise; a row of a hand-written model, which declares no evidence,
+    /// is known).
+    fn barriers<'r>(
+        &'r self,
+        dist: VarId,
+        relation: &'r Relation,
+        rows: &'r [Vec<Sign>],
+    ) -> impl Iterator<Item = &'m qcm_model::Region> + 'r {
+        let point = self.model.var(dist).bearing;
+        let change = point.and_then(|_| self.change_relation(dist));
+        change.into_iter().flat_map(move |change| {
+            change.regions.iter().filter(move |stop| {
+                let ahead = stop.when.conditions.iter().all(|(v, c)| match c {
+                    Condition::InRange(range) if Some(*v) == point => range.contains(0.0),
+                    _ => true,
+                });
+                let nearer = rows.iter().any(|row| {
+                    row_for(change, relation, row).is_some_and(|sub| {
+                        stop.table.eval(&sub).is_some_and(|out| {
+                            let stray = stop.agreeing(&sub).is_some_and(|n| n <= 1.0);
+                            out.contains(Sign::Minus) || !stray
+                        })
+                    })
+                });
+                ahead && !nearer
+            })
+        })
     }
 
     /// The band a region places round another point: its one range, bounded above, on a
