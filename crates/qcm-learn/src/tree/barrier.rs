@@ -212,13 +212,18 @@ impl Grower<'_> {
             .iter()
             .filter(|&&end| beyond(sign, extreme, end) <= delta)
             .count();
-        let (lo, hi) = stopped
-            .iter()
-            .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &i| {
-                (lo.min(value(i)), hi.max(value(i)))
-            });
-        if at_extreme < MIN_STOPS && !(at_extreme == 2 && unlikely_pair(ends.len(), hi - lo, delta))
-        {
+        // Where the push went on the stopped side: the span the ends could have lain over.
+        let span = || {
+            let (lo, hi) = stopped
+                .iter()
+                .fold((f64::INFINITY, f64::NEG_INFINITY), |(lo, hi), &i| {
+                    (lo.min(value(i)), hi.max(value(i)))
+                });
+            hi - lo
+        };
+        let enough = at_extreme >= MIN_STOPS
+            || (at_extreme == 2 && unlikely_pair(ends.len(), span(), delta));
+        if !enough {
             return None;
         }
         let passes = self
