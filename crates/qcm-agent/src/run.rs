@@ -415,7 +415,7 @@ impl Waits {
             let rate = here.rate(&row).map_or(0.0, |r| r.per_s);
             // A rate measured from samples (a learned row's evidence), not one written by hand:
             // a declared rate is a designer's round figure, not a frequency to test a wait by.
-            let measured = here.evidence.iter().any(|(r, n)| *r == row && *n > 0.0);
+            let measured = here.agreeing(&row).is_some_and(|n| n > 0.0);
             if sure == Sign::Zero || !model.signs_of(k).contains(next) || rate <= 0.0 || !measured {
                 continue;
             }

@@ -660,14 +660,23 @@ impl<'m> Planner<'m> {
         let Some(x) = state.get(k) else {
             return false;
         };
-        let target = condition_target(condition, Some(x));
-        let Some(step) = crate::goal::remaining(target, x, self.model.var(k).angle) else {
+        let Some(step) = self.step_toward(k, condition, x) else {
             return true;
         };
         let sign = Sign::of(step);
         self.change_relation(k)
             .and_then(|r| r.table(r.active(|v| state.get(v))?))
             .is_some_and(|t| t.can_yield(sign))
+    }
+
+    /// How far `k`, now at `x`, must move to meet `condition`, the way the traversal takes it
+    /// (see [`remaining`]; the shorter way round for an angle); `None` where it holds.
+    fn step_toward(&self, k: VarId, condition: &Condition, x: f64) -> Option<f64> {
+        remaining(
+            condition_target(condition, Some(x)),
+            x,
+            self.model.var(k).angle,
+        )
     }
 
     /// The relation of `var`'s change, where the model has one.
@@ -704,9 +713,7 @@ impl<'m> Planner<'m> {
                 let (Condition::InRange(range), Some(x)) = (condition, state.get(*k)) else {
                     return false;
                 };
-                let angle = self.model.var(*k).angle;
-                let target = condition_target(condition, Some(x));
-                let Some(step) = remaining(target, x, angle).filter(|s| *s != 0.0) else {
+                let Some(step) = self.step_toward(*k, condition, x).filter(|s| *s != 0.0) else {
                     return false;
                 };
                 let toward = Sign::of(step);
@@ -726,7 +733,11 @@ impl<'m> Planner<'m> {
                 // Just inside the range, at the border the state crosses.
                 let inside = (range.max() - range.min()).min(1e-6) / 2.0;
                 let entry = x + step + inside.copysign(step);
-                let entry = if angle { wrap_deg(entry) } else { entry };
+                let entry = if self.model.var(*k).angle {
+                    wrap_deg(entry)
+                } else {
+                    entry
+                };
                 let mut overlay = state.overlay.to_vec();
                 overlay.push((*k, entry));
                 let entered = Walk {
