@@ -62,7 +62,9 @@
 //! that behave like their side; samples whose behaviour is the same on both sides (a tuple the
 //! context does not affect) say nothing about where the border is. Once the tree is grown each
 //! landmark is placed again in context: only the leaves across it that read differently tell
-//! where it is, through their samples inside both of them on every other variable.
+//! where it is, through their samples inside both of them on every other variable, and only
+//! when those samples show a likely change of behaviour (two leaves that read otherwise because
+//! of samples outside their overlap say nothing of where the border between them is).
 //!
 //! # Fewest regions
 //!
@@ -547,8 +549,10 @@ impl Grower<'_> {
     /// further on other variables, only the neighbours across it that read differently tell
     /// where the behaviour changes, and only through their samples inside both of them on every
     /// other variable (a press that needs `y` high tells the `x` border only among samples with
-    /// `y` high). The border lies in each such pair's gap; it goes midway in their common part
-    /// (or in the hull of the gaps when they do not meet). Leaves are then counted again.
+    /// `y` high), and only a pair whose shared samples show a likely border ([`Grower::border`]
+    /// saves more than [`LIKELY_BITS`] there). The border lies in each such pair's gap; it goes
+    /// midway in their common part (or in the hull of the gaps when they do not meet). Leaves
+    /// are then counted again.
     fn refine(&mut self) {
         let mut moved = false;
         for li in 0..self.landmarks.len() {
@@ -603,8 +607,11 @@ impl Grower<'_> {
                             .total_cmp(&values[*y as usize])
                             .then(x.cmp(y))
                     });
-                    let (lo, hi, at) = self.border(&pair, values);
-                    if lo >= hi {
+                    let (lo, hi, at, saved) = self.border(&pair, values);
+                    // A pair whose samples inside both show no likely change of behaviour (the
+                    // leaves read differently where they do not overlap) says nothing of where
+                    // the border is: every place would do, and its middle is no place.
+                    if lo >= hi || saved <= LIKELY_BITS {
                         continue;
                     }
                     ats.push(at);
@@ -992,13 +999,14 @@ impl Grower<'_> {
     /// behaves like its side costs a contradiction); with noise it widens as far as the data
     /// leave the border in doubt.
     ///
-    /// Returns that stretch and where the border's landmark goes: in the middle for a
-    /// quantity's change. For an event, where the events end:
+    /// Returns that stretch, where the border's landmark goes, and the bits the best cut saves
+    /// over none (how sure the samples are that a border is there at all). The landmark goes in
+    /// the middle for a quantity's change. For an event, where the events end:
     /// a sample without the event says little of where the event stops happening (most steps
     /// have none), while the last place an event happened bounds the place where it is seen to
     /// happen, which is what a planner aims for. The landmark then goes between the last event
     /// and the next sample, and its uncertainty reaches across the whole likely stretch.
-    fn border(&self, list: &[u32], values: &[f64]) -> (f64, f64, f64) {
+    fn border(&self, list: &[u32], values: &[f64]) -> (f64, f64, f64, f64) {
         let counts = self.counts(list);
         let bits = self.bits(&counts);
         let mut totals: Vec<(usize, f64)> = Vec::new();
@@ -1009,8 +1017,9 @@ impl Grower<'_> {
         let Some(best) = (0..totals.len()).min_by(|&a, &b| totals[a].1.total_cmp(&totals[b].1))
         else {
             let (lo, hi) = (value(0), value(list.len() - 1));
-            return (lo, hi, lo + (hi - lo) / 2.0);
+            return (lo, hi, lo + (hi - lo) / 2.0, 0.0);
         };
+        let saved = bits - totals[best].1;
         let within = |j: usize| totals[j].1 <= totals[best].1 + LIKELY_BITS;
         let first = (0..best)
             .rev()
@@ -1023,7 +1032,7 @@ impl Grower<'_> {
             .unwrap_or(best);
         let (lo, hi) = (value(totals[first].0), value(totals[last].0 + 1));
         if !self.by_value() {
-            return (lo, hi, lo + (hi - lo) / 2.0);
+            return (lo, hi, lo + (hi - lo) / 2.0, saved);
         }
         // The side where events are more frequent, judged at the best cut.
         let share = |part: &[u32]| {
@@ -1033,11 +1042,12 @@ impl Grower<'_> {
         };
         let k = totals[best].0;
         let gap = |k: usize| value(k) + (value(k + 1) - value(k)) / 2.0;
-        if share(&list[..=k]) >= share(&list[k + 1..]) {
-            (lo, hi, gap(totals[first].0))
+        let at = if share(&list[..=k]) >= share(&list[k + 1..]) {
+            gap(totals[first].0)
         } else {
-            (lo, hi, gap(totals[last].0))
-        }
+            gap(totals[last].0)
+        };
+        (lo, hi, at, saved)
     }
 
     /// The landmarks of cuts in `list` (sorted by `var`) at the midpoints between the values on
@@ -1068,7 +1078,7 @@ impl Grower<'_> {
         for c in 0..cuts.len() {
             let start = if c == 0 { 0 } else { cuts[c - 1] + 1 };
             let end = cuts.get(c + 1).map_or(list.len(), |&next| next + 1);
-            let (lo, hi, at) = self.border(&list[start..end], values);
+            let (lo, hi, at, _) = self.border(&list[start..end], values);
             marks.push(Landmark {
                 var,
                 value: at,

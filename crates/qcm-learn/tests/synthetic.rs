@@ -892,6 +892,75 @@ fn a_narrow_band_that_behaves_otherwise_is_no_blur() {
     assert_eq!(at(-0.5, Sign::Plus).as_deref(), Some("-"), "{d_x:#?}");
 }
 
+const GRIPPER: &str = r#"(name: "gripper", actions: [(name: "u")],
+    states: [(name: "d", min: 0.0, max: 3.0), (name: "b", min: -180.0, max: 180.0, angle: true)],
+    discretes: [(name: "h")])"#;
+
+#[test]
+fn a_stray_sample_where_two_leaves_do_not_meet_moves_no_landmark() {
+    // A gripper `d` from an object at bearing `b`: `u = 0` drives, `u = -` and `u = +` turn in
+    // place. Held (`h`), the object sits at `d = 0.2` and nothing moves it (but for a few slips).
+    // Free, driving brings it nearer when it is ahead and takes it away when it is behind;
+    // jammed against the body (`d` below 0.06), driving pushes it off. Dropped at `d = 0.2`,
+    // the robot only turns, but once: it drives with the object behind, and the object gets
+    // away. That one sample makes the dropped leaf read otherwise than the free leaf ahead, but
+    // where the two overlap (ahead, free) no behaviour changes: it says nothing of where the
+    // border between them is, and the landmark stays between the held place and the free
+    // samples (a leaf from 0.2 to the middle of the arena would read "either way").
+    let mut stray = true;
+    let trace = trace(&["u", "d", "b", "h"], 6000, &mut Rng(5), |rng| {
+        let (u, r) = (rng.sign(), rng.next());
+        if r < 0.4 {
+            let slip = if u == 0.0 && rng.next() < 0.04 {
+                -0.01
+            } else {
+                0.0
+            };
+            (vec![u, 0.2, 0.0, 1.0], vec![u, 0.2 + slip, 0.0, 1.0])
+        } else if r < 0.42 {
+            let turn = if rng.next() < 0.5 { -1.0 } else { 1.0 };
+            let (u, b, step) = if stray {
+                (0.0, 180.0, 0.01)
+            } else {
+                (turn, 0.0, 0.0)
+            };
+            stray = false;
+            (vec![u, 0.2, b, 0.0], vec![u, 0.2 + step, b, 0.0])
+        } else if r < 0.47 {
+            let (d, b) = (rng.range(0.02, 0.06), rng.range(-180.0, 180.0));
+            let step = if u == 0.0 { 0.01 } else { 0.0 };
+            (vec![u, d, b, 0.0], vec![u, d + step, b, 0.0])
+        } else {
+            let (d, b) = (rng.range(0.25, 2.4), rng.range(-180.0, 180.0));
+            let away = if b.abs() < 90.0 { -0.01 } else { 0.01 };
+            let step = if u == 0.0 { away } else { 0.0 };
+            (vec![u, d, b, 0.0], vec![u, d + step, b, 0.0])
+        }
+    });
+    let learned = learn(&schema(GRIPPER), &trace, &LearnOptions::default()).expect("learns");
+    let d_d = relation(&learned, "d_d");
+    let held_or_free = d_d
+        .landmarks
+        .iter()
+        .filter(|l| l.var == "d")
+        .min_by(|a, b| (a.value - 0.22).abs().total_cmp(&(b.value - 0.22).abs()))
+        .expect("a landmark on d");
+    assert!(
+        (0.2..0.25).contains(&held_or_free.value) && held_or_free.error <= 0.05,
+        "{d_d:#?}"
+    );
+    let drive = |d: f64, b: f64| {
+        output(
+            &learned,
+            "d_d",
+            &[("d", d), ("b", b), ("h", 0.0)],
+            &[Sign::Zero],
+        )
+    };
+    assert_eq!(drive(1.0, 0.0).as_deref(), Some("-"), "{d_d:#?}");
+    assert_eq!(drive(1.0, 180.0).as_deref(), Some("+"), "{d_d:#?}");
+}
+
 /// Gaussian noise by the Box-Muller transform.
 fn gauss(rng: &mut Rng, sigma: f64) -> f64 {
     let (a, b) = (rng.next().max(1e-12), rng.next());
