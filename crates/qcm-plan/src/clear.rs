@@ -15,6 +15,8 @@
 //! the point nearer (the learner's barriers: the pushes that reached it stopped there, as a
 //! robot that drives at a place a standing wall surrounds stops at the wall, whether or not its
 //! bumper taught it so). The line keeps clear of it the same way.
+//! A point that no row moves in the robot's view where it is (a load carried in the gripper
+//! turns with the robot) is no place to steer round: no tangent to it ever stays put.
 //! Nothing here names a variable: the band, the point and its bearing come from the model's
 //! regions and declarations.
 
@@ -127,6 +129,20 @@ impl<'m> Planner<'m> {
         bands
     }
 
+    /// Whether some row of `bearing`'s change may move it where the state is: every known row
+    /// of the active region leaving it at 0 says it may not, a row not known that it may, and
+    /// so does a bearing whose change the model does not relate or place.
+    fn may_turn(&self, bearing: VarId, state: &Walk<'_>) -> bool {
+        let table = self
+            .change_relation(bearing)
+            .and_then(|r| r.active(|k| state.get(k)).and_then(|idx| r.table(idx)));
+        table.is_none_or(|t| {
+            !t.is_complete()
+                || t.rows()
+                    .any(|(_, out)| out.contains(Sign::Plus) || out.contains(Sign::Minus))
+        })
+    }
+
     /// The barriers on `dist`, a distance to another point than the target's (with a declared
     /// bearing), for the approach's `rows` of `relation`: the regions of its change that hold
     /// with the point ahead and where no such row is known to bring the point nearer, beyond
@@ -226,10 +242,13 @@ impl<'m> Planner<'m> {
         let points: Vec<(Band, Polar)> = bands
             .iter()
             .filter_map(|band| {
-                let at = Polar::of(
-                    state.get(band.dist)?,
-                    state.get(self.model.var(band.dist).bearing?)?,
-                );
+                let point = self.model.var(band.dist).bearing?;
+                // A point that no row moves in the robot's view (a load carried ahead of it
+                // turns with it) is passed by no line: the line cannot keep clear of it.
+                if !self.may_turn(point, state) {
+                    return None;
+                }
+                let at = Polar::of(state.get(band.dist)?, state.get(point)?);
                 // A target inside the band is reached through it, whatever the band says; from
                 // inside the band's hole no line helps.
                 (target.gap(at) > band.outer && at.dist >= band.inner).then_some((*band, at))
