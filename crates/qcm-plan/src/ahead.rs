@@ -54,7 +54,9 @@ impl<'m> Planner<'m> {
 
     /// Looking ahead along a value's own axis: moving from `from` to `to`, the value passes the
     /// landmarks that its change relation places on it. When a stretch beyond one of them lies in
-    /// a region (the other values as they are now) where the change cannot have the needed sign,
+    /// a region (the other values as they are now, but for a distance approached, whose point
+    /// is taken to be straight ahead as the approach will have it) where the change cannot have
+    /// the needed sign,
     /// the value would stop there; so the unmet conditions of a region that covers the stretch and
     /// does yield the sign are pursued first, fewest unmet first, for the blocked stretch nearest
     /// the target. Of a learned model only regions
@@ -82,8 +84,24 @@ impl<'m> Planner<'m> {
         let mut along = None;
         // The stretch nearest the target first: what the last stretch needs is what the
         // approach must bring along; the stretches before it are cleared on the way.
+        // A distance to a point is approached facing the point (the anti-orbit and reach
+        // rules): the stretches are judged as the approach will cross them, with the point
+        // ahead, not as the robot happens to be turned now.
+        let faced = self
+            .model
+            .var(var)
+            .bearing
+            .filter(|_| desired == Sign::Minus);
         for (cut, at) in stretches(relation, var, from, to).into_iter().rev() {
-            let value = |k: VarId| if k == var { Some(at) } else { state.get(k) };
+            let value = |k: VarId| {
+                if k == var {
+                    Some(at)
+                } else if Some(k) == faced {
+                    Some(0.0)
+                } else {
+                    state.get(k)
+                }
+            };
             if passes(relation, var, at, desired, value) {
                 continue;
             }
