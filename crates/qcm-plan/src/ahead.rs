@@ -56,10 +56,9 @@ impl<'m> Planner<'m> {
     /// landmarks that its change relation places on it. When a stretch beyond one of them lies in
     /// a region (the other values as they are now, but for a distance approached, whose point
     /// is taken to be straight ahead as the approach will have it) where the change cannot have
-    /// the needed sign,
-    /// the value would stop there; so the unmet conditions of a region that covers the stretch and
-    /// does yield the sign are pursued first, fewest unmet first, for the blocked stretch nearest
-    /// the target. Of a learned model only regions
+    /// the needed sign, the value would stop there; so the unmet conditions of a region that
+    /// covers the stretch and does yield the sign are pursued first, fewest unmet first, for the
+    /// blocked stretch nearest the target. Of a learned model only regions
     /// whose samples reach into the stretch count ([`qcm_model::Region::seen_at`]): a box that
     /// merely extends there says nothing about passing it. Returns whether it took over the
     /// branch; where no region lets the value pass a stretch, the value goes as far as the
@@ -82,8 +81,6 @@ impl<'m> Planner<'m> {
         let desired = Sign::of(to - from);
         // What moves along is read only where a stretch does not pass as the state is.
         let mut along = None;
-        // The stretch nearest the target first: what the last stretch needs is what the
-        // approach must bring along; the stretches before it are cleared on the way.
         // A distance to a point is approached facing the point (the anti-orbit and reach
         // rules): the stretches are judged as the approach will cross them, with the point
         // ahead, not as the robot happens to be turned now.
@@ -92,6 +89,8 @@ impl<'m> Planner<'m> {
             .var(var)
             .bearing
             .filter(|_| desired == Sign::Minus);
+        // The stretch nearest the target first: what the last stretch needs is what the
+        // approach must bring along; the stretches before it are cleared on the way.
         for (cut, at) in stretches(relation, var, from, to).into_iter().rev() {
             let value = |k: VarId| {
                 if k == var {
