@@ -294,7 +294,8 @@ impl<'m> Planner<'m> {
 
     /// The largest bearing, in degrees, at which the region that `via` enters holds, when it
     /// bounds `bearing` (a range around 0 to its nearer end, a range to one side of 0 to its
-    /// farther end), or at which a learned event was seen to happen there
+    /// farther end; a learned border taken in by its landmark's uncertainty, where that leaves
+    /// a range), or at which a learned event was seen to happen there
     /// ([`qcm_model::Region::happened`]), whichever is narrower; at most 90.
     pub(crate) fn arrival_bearing(&self, via: Via, bearing: VarId) -> Option<f64> {
         let (Via::Context { relation, region }
@@ -304,7 +305,27 @@ impl<'m> Planner<'m> {
         else {
             return None;
         };
-        let region = self.model.relation(relation).region(region)?;
+        let relation = self.model.relation(relation);
+        let region = relation.region(region)?;
+        // A learned border lies within its landmark's uncertainty: the bearing is sure to be
+        // inside the region only that far in from it.
+        let error = |x: f64| {
+            relation
+                .landmarks
+                .iter()
+                .filter(|l| l.var == bearing && l.value == x)
+                .map(|l| l.error)
+                .fold(0.0, f64::max)
+        };
+        let sure = |range: Interval| {
+            Interval::new(
+                range.min() + error(range.min()),
+                range.max() - error(range.max()),
+            )
+            .ok()
+            .filter(|sure| sure.min() < sure.max())
+            .unwrap_or(range)
+        };
         // Where a learned event was seen to happen bounds the bearing too: a region often
         // leaves it unbounded where too few events were seen to place a landmark on it.
         region
@@ -312,7 +333,7 @@ impl<'m> Planner<'m> {
             .conditions
             .iter()
             .filter_map(|(k, c)| match c {
-                Condition::InRange(range) if *k == bearing => Some(*range),
+                Condition::InRange(range) if *k == bearing => Some(sure(*range)),
                 _ => None,
             })
             .chain(
