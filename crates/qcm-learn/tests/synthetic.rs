@@ -400,6 +400,19 @@ fn contexts(relation: &qcm_model::spec::RelationSpec) -> Vec<String> {
     names
 }
 
+/// The landmark of `relation` on `var` nearest `value`, if it has one there.
+fn nearest_landmark<'r>(
+    relation: &'r qcm_model::spec::RelationSpec,
+    var: &str,
+    value: f64,
+) -> Option<&'r qcm_model::spec::LandmarkSpec> {
+    relation
+        .landmarks
+        .iter()
+        .filter(|l| l.var == var)
+        .min_by(|a, b| (a.value - value).abs().total_cmp(&(b.value - value).abs()))
+}
+
 /// Asserts that the landmarks of `relation` are exactly `expected` (variable, value), each within
 /// its stated error (plus `slack`, where noise may put a contradicting sample next to the border)
 /// and that error below `max_error`.
@@ -725,12 +738,7 @@ fn a_value_stopped_at_one_place_in_one_context_gets_a_barrier_there() {
     let d_x = relation(&learned, "d_x");
     assert!(contexts(d_x).contains(&"g".to_owned()), "{d_x:#?}");
     // The floor at 0 is a landmark too (the pushes stop there in both contexts).
-    let barrier = d_x
-        .landmarks
-        .iter()
-        .filter(|l| l.var == "x")
-        .min_by(|a, b| (a.value - 0.5).abs().total_cmp(&(b.value - 0.5).abs()))
-        .expect("a landmark on x");
+    let barrier = nearest_landmark(d_x, "x", 0.5).expect("a landmark on x");
     assert!(
         (barrier.value - 0.5).abs() <= barrier.error.max(1e-6) && barrier.error <= 0.05,
         "{barrier:?}"
@@ -939,12 +947,7 @@ fn a_stray_sample_where_two_leaves_do_not_meet_moves_no_landmark() {
     });
     let learned = learn(&schema(GRIPPER), &trace, &LearnOptions::default()).expect("learns");
     let d_d = relation(&learned, "d_d");
-    let held_or_free = d_d
-        .landmarks
-        .iter()
-        .filter(|l| l.var == "d")
-        .min_by(|a, b| (a.value - 0.22).abs().total_cmp(&(b.value - 0.22).abs()))
-        .expect("a landmark on d");
+    let held_or_free = nearest_landmark(d_d, "d", 0.22).expect("a landmark on d");
     assert!(
         (0.2..0.25).contains(&held_or_free.value) && held_or_free.error <= 0.05,
         "{d_d:#?}"
@@ -1077,11 +1080,7 @@ fn a_landmark_crossed_along_a_noisy_trajectory_states_at_least_the_sensor_noise(
         let learned =
             learn(&schema(DRIVEN_BLUR), &trace, &LearnOptions::default()).expect("learns");
         let d_y = relation(&learned, "d_y");
-        let mark = d_y
-            .landmarks
-            .iter()
-            .filter(|l| l.var == "c")
-            .min_by(|a, b| (a.value - 0.3).abs().total_cmp(&(b.value - 0.3).abs()))
+        let mark = nearest_landmark(d_y, "c", 0.3)
             .unwrap_or_else(|| panic!("seed {seed}: no landmark on c: {:#?}", d_y.landmarks));
         assert!(
             (mark.value - 0.3).abs() <= mark.error,
