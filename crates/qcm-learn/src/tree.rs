@@ -41,7 +41,9 @@
 //! separate the behaviours, the one that does it with fewer regions and purer rows. Each part
 //! is then grown in turn, choosing again among every variable; a variable is not judged by how
 //! many cuts it could make, which would favour a proxy that names every place the system
-//! happened to sit. A continuous variable's interval must span more than `resolution` among its
+//! happened to sit. For an event, a node where no split pays alone looks one level ahead: a cut
+//! is made where it and the best splits of its two parts pay together (an event in a corner of
+//! two variables, where each strip alone holds too many samples without it). A continuous variable's interval must span more than `resolution` among its
 //! samples: a region is never a point.
 //!
 //! The criterion tells noise from a region by how the contradicting samples lie, not by their
@@ -453,6 +455,12 @@ impl Grower<'_> {
             None
         } else {
             self.best_split(&sorted, &counts, bits)
+                .map(|(split, _)| split)
+                .or_else(|| {
+                    (depth + 1 < self.options.max_depth)
+                        .then(|| self.ahead_split(&sorted, &counts, bits))
+                        .flatten()
+                })
         };
         let Some(split) = best else {
             let members = sorted.into_iter().next().unwrap_or_default();
@@ -841,7 +849,7 @@ impl Grower<'_> {
     }
 
     /// The variable whose best interval codes the node's labels shortest, if any cut pays.
-    fn best_split(&self, sorted: &[Vec<u32>], counts: &[u32], bits: f64) -> Option<Split> {
+    fn best_split(&self, sorted: &[Vec<u32>], counts: &[u32], bits: f64) -> Option<(Split, f64)> {
         let net = |c: &Cut, bits: f64| bits - c.left_bits - c.right_bits - c.cost;
         let tops: Vec<Option<Cut>> = sorted
             .iter()
@@ -898,7 +906,61 @@ impl Grower<'_> {
                 }
             }
         }
-        best.map(|(_, cuts, axis)| Split { axis, cuts })
+        best.map(|(saved, cuts, axis)| (Split { axis, cuts }, saved))
+    }
+
+    /// For an event, where no split pays alone: the single cut that, with the best split of each
+    /// of its parts (which those parts will then find for themselves), saves the most bits over
+    /// what the two levels cost, if that is more than nothing. An event in a corner of two
+    /// variables (a press needs the gripper both near the button and facing it) may pay for
+    /// neither border alone, when each strip holds many samples without the event.
+    fn ahead_split(&self, sorted: &[Vec<u32>], counts: &[u32], bits: f64) -> Option<Split> {
+        if !self.options.events {
+            return None;
+        }
+        let mut best: Option<(f64, usize, usize)> = None;
+        let mut left = vec![false; self.samples.len()];
+        for (axis, list) in sorted.iter().enumerate() {
+            let values = &self.samples.context[self.contexts[axis]];
+            let Some(top) = self.best_cut(axis, list, values, counts, bits, self.name_bits) else {
+                continue;
+            };
+            let net = bits - top.left_bits - top.right_bits - top.cost;
+            for &i in &list[..=top.k] {
+                left[i as usize] = true;
+            }
+            let mut total = net;
+            for (side, side_counts, side_bits) in [
+                (true, &top.left, top.left_bits),
+                (false, &top.right, top.right_bits),
+            ] {
+                if side_bits <= self.least_bits(side_counts) + 1e-9 {
+                    continue;
+                }
+                let part: Vec<Vec<u32>> = sorted
+                    .iter()
+                    .map(|l| {
+                        l.iter()
+                            .copied()
+                            .filter(|&i| left[i as usize] == side)
+                            .collect()
+                    })
+                    .collect();
+                if let Some((_, saved)) = self.best_split(&part, side_counts, side_bits) {
+                    total += saved;
+                }
+            }
+            for &i in &list[..=top.k] {
+                left[i as usize] = false;
+            }
+            if total > 0.0 && best.is_none_or(|(b, _, _)| total > b) {
+                best = Some((total, axis, top.k));
+            }
+        }
+        best.map(|(_, axis, k)| Split {
+            axis,
+            cuts: vec![k],
+        })
     }
 
     /// Moves the samples of `list` (sorted by `values`, with flat `counts` and code length

@@ -1094,3 +1094,31 @@ fn a_landmark_crossed_along_a_noisy_trajectory_states_at_least_the_sensor_noise(
         );
     }
 }
+
+/// A rare event in a corner of two variables: a switch `s` that comes on only with `x` under
+/// 0.2 and `y` in [0.46, 0.54], eight times in 700 samples. Neither border pays for itself alone
+/// (the strip under 0.2 holds a fifth of the samples, most with no event), but the two levels
+/// together do, and the box comes back.
+#[test]
+fn a_rare_event_in_a_corner_of_two_variables_keeps_its_box() {
+    let schema = schema(
+        r#"(name: "corner", actions: [(name: "u")],
+            states: [(name: "x", min: 0.0, max: 1.0), (name: "y", min: 0.0, max: 1.0)],
+            discretes: [(name: "s")])"#,
+    );
+    let data = trace(&["u", "x", "y", "s"], 700, &mut Rng(3), |rng| {
+        let (u, x, y) = (rng.sign(), rng.range(0.0, 1.0), rng.range(0.0, 1.0));
+        let fires = x < 0.2 && (0.46..=0.54).contains(&y);
+        (
+            vec![u, x, y, 0.0],
+            vec![u, x, y, if fires { 1.0 } else { 0.0 }],
+        )
+    });
+    let learned = learn(&schema, &data, &LearnOptions::default()).unwrap();
+    let d_s = relation(&learned, "d_s");
+    assert_landmarks(d_s, &[("x", 0.2), ("y", 0.46), ("y", 0.54)], 0.05, 0.0);
+    let read = |x: f64, y: f64| output(&learned, "d_s", &[("x", x), ("y", y), ("s", 0.0)], &[]);
+    assert_eq!(read(0.05, 0.5).as_deref(), Some("+"), "{d_s:#?}");
+    assert_eq!(read(0.05, 0.8).as_deref(), Some("0"));
+    assert_eq!(read(0.5, 0.5).as_deref(), Some("0"));
+}
