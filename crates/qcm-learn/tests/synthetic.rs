@@ -845,6 +845,53 @@ fn two_stops_together_among_many_elsewhere_make_no_barrier() {
     );
 }
 
+const GATED_PROXY: &str = r#"(name: "gated", actions: [(name: "u")],
+    states: [(name: "x", min: 0.0, max: 1.0)], discretes: [(name: "b"), (name: "g")])"#;
+
+#[test]
+fn of_two_contexts_that_stop_a_push_at_one_place_the_one_that_stops_it_most_names_the_barrier() {
+    // Five carries stopped at 0.5 under the shut gate `g`; in three of them `b` (first by name)
+    // was on as well, and it is on nowhere else (a bumper pressed only after the load met the
+    // wall). Both contexts stop the push at 0.5 and let it pass otherwise, but `g` explains
+    // five stops and `b` three: the barrier is on `g`, and with `b` off the gate still stops it.
+    let mut trace = Trace::new(vec!["u".into(), "x".into(), "b".into(), "g".into()]);
+    let mut push_down = |b: f64, g: f64, floor: f64, hold: usize| {
+        trace.start_episode();
+        let mut x: f64 = 0.9;
+        while x > floor + 1e-9 {
+            trace.push(vec![-1.0, x, b, g]);
+            x = (x - 0.005).max(floor);
+        }
+        for _ in 0..hold {
+            trace.push(vec![-1.0, x, b, g]);
+        }
+        for _ in 0..20 {
+            trace.push(vec![1.0, x, b, g]);
+            x += 0.005;
+        }
+        trace.push(vec![0.0, x, b, g]);
+    };
+    for _ in 0..6 {
+        push_down(0.0, 0.0, 0.1, 0);
+    }
+    for k in 0..5 {
+        push_down(if k < 3 { 1.0 } else { 0.0 }, 1.0, 0.5, 30);
+    }
+    let learned = learn(&schema(GATED_PROXY), &trace, &LearnOptions::default()).unwrap();
+    let d_x = relation(&learned, "d_x");
+    assert_eq!(contexts(d_x), ["g", "x"], "{d_x:#?}");
+    let down = |x: f64, b: f64, g: f64| {
+        output(
+            &learned,
+            "d_x",
+            &[("x", x), ("b", b), ("g", g)],
+            &[Sign::Minus],
+        )
+    };
+    assert_eq!(down(0.3, 0.0, 0.0).as_deref(), Some("-"));
+    assert_ne!(down(0.3, 0.0, 1.0).as_deref(), Some("-"), "{d_x:#?}");
+}
+
 const BLURRED: &str = r#"(name: "blurred", actions: [(name: "u")],
     states: [(name: "c", min: -1.0, max: 1.0), (name: "y", min: -100.0, max: 100.0)])"#;
 

@@ -26,7 +26,9 @@
 //! `δ` is three times the median step of `x` along the stopped side's stays: how close to one
 //! place the stops must be to be one place. Where an explorer merely did not go, stays end where
 //! the agent changed its actions, and are not counted. Of correlated contexts that stop the push
-//! at one place (a proxy), the first by name names the barrier.
+//! at one place (a proxy), the one with the most stops there names the barrier (the first by
+//! name of those alike): a bumper pressed after some of the drops at a standing wall stops the
+//! push there too, but the wall's own state explains every drop.
 //!
 //! Every leaf of the push that reaches past `e` is then cut on `c`, and its stopped side again on
 //! `x` at `e` (a landmark with `δ` as its uncertainty). The stopped side beyond `e` holds no
@@ -124,7 +126,9 @@ impl Grower<'_> {
         push
     }
 
-    /// The first barrier on `x` for pushes the way of `sign` not yet in `found`.
+    /// The barrier on `x` for pushes the way of `sign` not yet in `found` whose stopped side
+    /// holds the most stops (of correlated contexts that stop the push at one place, the one
+    /// that explains the most stops; the first by name of those alike).
     fn barrier(&self, x: usize, sign: Sign, found: &[Barrier]) -> Option<Barrier> {
         let push = self.push(sign);
         let pushing: Vec<u32> = (0..self.samples.len() as u32)
@@ -133,6 +137,7 @@ impl Grower<'_> {
         if pushing.is_empty() {
             return None;
         }
+        let mut best: Option<(usize, Barrier)> = None;
         for (axis, &c) in self.contexts.iter().enumerate() {
             let Some((_, Bound::Signs(signs))) = self.root.iter().find(|(v, _)| *v == c) else {
                 continue;
@@ -148,30 +153,32 @@ impl Grower<'_> {
                         |i: &u32| (self.samples.context[c][*i as usize] < between) == stopped_below;
                     let (stopped, other): (Vec<u32>, Vec<u32>) =
                         pushing.iter().copied().partition(side);
-                    let Some(mark) = self.stop(sign, &stopped, &other, x, &push) else {
+                    let Some((mark, stops)) = self.stop(sign, &stopped, &other, x, &push) else {
                         continue;
                     };
                     let again = found.iter().any(|b| {
                         b.sign == sign
                             && (b.mark.value - mark.value).abs() <= b.mark.error.max(mark.error)
                     });
-                    if !again {
-                        return Some(Barrier {
+                    if !again && best.as_ref().is_none_or(|(n, _)| stops > *n) {
+                        let barrier = Barrier {
                             sign,
                             context: c,
                             between,
                             stopped_below,
                             mark,
-                        });
+                        };
+                        best = Some((stops, barrier));
                     }
                 }
             }
         }
-        None
+        best.map(|(_, barrier)| barrier)
     }
 
     /// Whether the stays of `stopped` (pushing samples) end at one extreme of `x` that the
-    /// stays of `other` pass: the landmark there, if so.
+    /// stays of `other` pass: the landmark there and the number of stays the world ended
+    /// there, if so.
     fn stop(
         &self,
         sign: Sign,
@@ -179,7 +186,7 @@ impl Grower<'_> {
         other: &[u32],
         x: usize,
         push: &[bool],
-    ) -> Option<Landmark> {
+    ) -> Option<(Landmark, usize)> {
         let values = &self.samples.context[x];
         let value = |i: u32| values[i as usize];
         let extreme = stopped
@@ -234,11 +241,14 @@ impl Grower<'_> {
                     .any(|&i| beyond(sign, value(i), extreme) > delta)
             })
             .count();
-        (passes >= MIN_PASSES).then_some(Landmark {
-            var: x,
-            value: extreme,
-            error: delta,
-        })
+        (passes >= MIN_PASSES).then_some((
+            Landmark {
+                var: x,
+                value: extreme,
+                error: delta,
+            },
+            at_extreme,
+        ))
     }
 
     /// Cuts every leaf that pushes the barrier's way and reaches past it: on the context, and
