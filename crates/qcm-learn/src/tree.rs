@@ -74,6 +74,14 @@
 //! read the same (see [`read_row`]: within the tolerated noise share; a row one of them never
 //! saw reads like anything) are merged again, and the landmark between them dropped: the code
 //! lengths see differences of frequency, the model keeps only differences of sign.
+//!
+//! Growing is greedy: a discrete variable that matters only where some other value lies (a
+//! bumper that stops every motion, seen pressed only at the arena's edges, where the bearing
+//! has put the samples into two parts) is split on in each part, and the part it was never seen
+//! in says nothing of it. For a quantity's change, where two or more landmarks of the grown tree
+//! lie on one discrete variable, the tree split on that variable first is grown too, and the
+//! one with the shorter description (its labels, which signs each row shows and its landmarks:
+//! `Grower::description_bits`) is kept: the same samples, in fewer regions with fewer landmarks.
 
 use qcm_algebra::{Sign, SignSet};
 
@@ -235,7 +243,7 @@ pub fn grow(
         .zip(labels)
         .map(|(t, y)| t * 3 + u32::from(*y))
         .collect();
-    let continuous = sorted
+    let continuous: Vec<bool> = sorted
         .contexts
         .iter()
         .map(|c| {
@@ -244,56 +252,72 @@ pub fn grow(
                 .any(|(v, b)| v == c && matches!(b, Bound::Signs(_)))
         })
         .collect();
-    let mut grower = Grower {
-        samples,
-        target,
-        continuous,
-        contexts: &sorted.contexts,
-        root,
-        nlog: &sorted.nlog,
-        floor_bits: if options.events || options.noise <= 0.0 {
-            f64::INFINITY
-        } else {
-            -options.noise.min(1.0).log2()
-        },
-        agree_bits: -(1.0 - options.noise.clamp(0.0, 0.5)).log2(),
-        keys,
-        n_keys: samples.n_tuples() * 3,
-        name_bits: (sorted.contexts.len().max(1) as f64).log2(),
-        options,
-        leaves: Vec::new(),
-        landmarks: Vec::new(),
-        interval: vec![0; samples.len()],
-        members: Vec::new(),
-        skip,
-    };
-    if sorted.orders.is_empty() {
-        // Nothing to split on: one region over all samples.
-        let all: Vec<u32> = (0..samples.len() as u32)
-            .filter(|&i| !samples.repeat[i as usize] && !skip.is_some_and(|s| s[i as usize]))
-            .collect();
-        let leaf = grower.leaf(Vec::new(), &all, Vec::new());
-        grower.leaves.push(leaf);
-        grower.members.push(all);
-    } else {
-        let lists = match skip {
-            None => sorted.orders.clone(),
-            Some(skip) => sorted
-                .orders
-                .iter()
-                .map(|list| {
-                    list.iter()
-                        .copied()
-                        .filter(|&i| !skip[i as usize])
-                        .collect()
-                })
-                .collect(),
+    let run = |force: Option<usize>| {
+        let mut grower = Grower {
+            samples,
+            target,
+            continuous: continuous.clone(),
+            contexts: &sorted.contexts,
+            root,
+            nlog: &sorted.nlog,
+            floor_bits: if options.events || options.noise <= 0.0 {
+                f64::INFINITY
+            } else {
+                -options.noise.min(1.0).log2()
+            },
+            agree_bits: -(1.0 - options.noise.clamp(0.0, 0.5)).log2(),
+            keys: keys.clone(),
+            n_keys: samples.n_tuples() * 3,
+            name_bits: (sorted.contexts.len().max(1) as f64).log2(),
+            options,
+            leaves: Vec::new(),
+            landmarks: Vec::new(),
+            interval: vec![0; samples.len()],
+            members: Vec::new(),
+            skip,
+            force,
         };
-        grower.node(lists, Vec::new(), 0);
-        grower.refine();
-        grower.unblur();
-        if options.barriers && !options.events {
-            grower.barriers(target);
+        if sorted.orders.is_empty() {
+            // Nothing to split on: one region over all samples.
+            let all: Vec<u32> = (0..samples.len() as u32)
+                .filter(|&i| !samples.repeat[i as usize] && !skip.is_some_and(|s| s[i as usize]))
+                .collect();
+            let leaf = grower.leaf(Vec::new(), &all, Vec::new());
+            grower.leaves.push(leaf);
+            grower.members.push(all);
+        } else {
+            let lists = match skip {
+                None => sorted.orders.clone(),
+                Some(skip) => sorted
+                    .orders
+                    .iter()
+                    .map(|list| {
+                        list.iter()
+                            .copied()
+                            .filter(|&i| !skip[i as usize])
+                            .collect()
+                    })
+                    .collect(),
+            };
+            grower.node(lists, Vec::new(), 0);
+            grower.refine();
+            grower.unblur();
+            if options.barriers && !options.events {
+                grower.barriers(target);
+            }
+        }
+        grower
+    };
+    let mut grower = run(None);
+    // A split on a discrete variable made in several subtrees, where it could have been made
+    // once above them: the tree split on that variable first is grown too, and the one with the
+    // shorter description kept (see `Grower::description_bits`).
+    if !options.events {
+        for axis in grower.repeated_discrete_splits() {
+            let lifted = run(Some(axis));
+            if lifted.description_bits() < grower.description_bits() {
+                grower = lifted;
+            }
         }
     }
     Tree {
@@ -332,6 +356,8 @@ struct Grower<'s> {
     skip: Option<&'s [bool]>,
     /// `members[l]`: the samples of leaf `l`.
     members: Vec<Vec<u32>>,
+    /// A discrete context (its axis) the root is split on first, whatever the bits say.
+    force: Option<usize>,
 }
 
 /// A cut of a sorted slice: between `list[k]` and `list[k + 1]`.
@@ -744,6 +770,62 @@ impl Grower<'_> {
         self.members = members;
     }
 
+    /// The discrete contexts (their axes) that two or more of the tree's landmarks split on.
+    fn repeated_discrete_splits(&self) -> Vec<usize> {
+        (0..self.contexts.len())
+            .filter(|&axis| !self.continuous[axis])
+            .filter(|&axis| {
+                let var = self.contexts[axis];
+                self.landmarks
+                    .iter()
+                    .flatten()
+                    .filter(|l| l.var == var)
+                    .count()
+                    >= 2
+            })
+            .collect()
+    }
+
+    /// The tree's description length, in bits: its leaves' labels ([`Grower::bits`]), which
+    /// signs each leaf's rows show (`log2 (3^k - 2)` per row, as a cut's `Δ` counts them), and
+    /// per landmark the variable it is on and where it lies among that variable's values
+    /// (nothing for a discrete variable of two values). Two trees of the same samples are
+    /// compared by it.
+    fn description_bits(&self) -> f64 {
+        let data: f64 = self
+            .members
+            .iter()
+            .map(|m| self.bits(&self.counts(m)))
+            .sum();
+        let tables: f64 = self
+            .leaves
+            .iter()
+            .flat_map(|l| &l.counts)
+            .map(|c| {
+                let k = c.iter().filter(|&&x| x > 0).count() as i32;
+                if k == 0 {
+                    0.0
+                } else {
+                    (3f64.powi(k) - 2.0).log2()
+                }
+            })
+            .sum();
+        let marks: f64 = self
+            .landmarks
+            .iter()
+            .flatten()
+            .map(|l| {
+                let axis = self.contexts.iter().position(|&c| c == l.var);
+                let places = match axis {
+                    Some(axis) if !self.continuous[axis] => 1.0,
+                    _ => (self.samples.len().max(2) - 1) as f64,
+                };
+                self.name_bits + places.log2()
+            })
+            .sum();
+        data + tables + marks
+    }
+
     /// A leaf over some samples.
     fn leaf(
         &self,
@@ -836,12 +918,14 @@ impl Grower<'_> {
     /// one kind of event is told from its absence, and the samples that could not show it do
     /// not dilute it. Parts that end up reading the same are merged again.
     fn own_split(&self, sorted: &[Vec<u32>]) -> Option<Split> {
-        if !self.by_value() {
-            return None;
-        }
-        let axis = self.contexts.iter().position(|&c| c == self.target)?;
+        let axis = match self.force {
+            Some(axis) => axis,
+            None if self.by_value() => self.contexts.iter().position(|&c| c == self.target)?,
+            None => return None,
+        };
+        let var = self.contexts[axis];
         let list = &sorted[axis];
-        let values = &self.samples.context[self.target];
+        let values = &self.samples.context[var];
         let cuts: Vec<usize> = (0..list.len().saturating_sub(1))
             .filter(|&k| values[list[k] as usize] != values[list[k + 1] as usize])
             .collect();

@@ -845,6 +845,56 @@ fn two_stops_together_among_many_elsewhere_make_no_barrier() {
     );
 }
 
+/// `y` follows `u` against it for `x` within 0.5 of 0 and with it outside, except that while
+/// a brake `b` is on nothing moves it; the brake was only ever seen on outside 0.5 (a bumper
+/// pressed only at the arena's edges). Grown greedily, the band on `x` comes first and each
+/// outer part is split on `b` again, so the middle says nothing of the brake; split on `b`
+/// once above them, the same samples take one region fewer and one landmark fewer, and the
+/// brake stops `y` everywhere.
+#[test]
+fn a_discrete_split_made_in_several_subtrees_is_made_once_above_them() {
+    let schema = schema(
+        r#"(name: "brake", actions: [(name: "u")],
+            states: [(name: "x", min: -1.0, max: 1.0), (name: "y", min: -10.0, max: 10.0)],
+            discretes: [(name: "b")])"#,
+    );
+    let data = trace(&["u", "x", "y", "b"], 4000, &mut Rng(17), |rng| {
+        let (u, x, y) = (rng.sign(), rng.range(-1.0, 1.0), rng.range(-5.0, 5.0));
+        let b = if x.abs() > 0.5 && rng.next() < 0.2 {
+            1.0
+        } else {
+            0.0
+        };
+        let step = if b > 0.0 {
+            0.0
+        } else if x.abs() < 0.5 {
+            -0.01 * u
+        } else {
+            0.01 * u
+        };
+        (vec![u, x, y, b], vec![u, x, y + step, b])
+    });
+    let learned = learn(&schema, &data, &LearnOptions::default()).unwrap();
+    let d_y = relation(&learned, "d_y");
+    let braked: Vec<_> = d_y
+        .regions
+        .iter()
+        .filter(|r| {
+            r.when
+                .iter()
+                .any(|(v, c)| v == "b" && *c == ConditionSpec::Is("+".into()))
+        })
+        .collect();
+    assert_eq!(braked.len(), 1, "{d_y:#?}");
+    assert_eq!(d_y.regions.len(), 4, "{d_y:#?}");
+    let read = |x: f64, b: f64| output(&learned, "d_y", &[("x", x), ("b", b)], &[Sign::Plus]);
+    assert_eq!(read(0.0, 1.0).as_deref(), Some("0"), "{d_y:#?}");
+    assert_eq!(read(0.9, 1.0).as_deref(), Some("0"));
+    assert_eq!(read(0.0, 0.0).as_deref(), Some("-"));
+    assert_eq!(read(0.9, 0.0).as_deref(), Some("+"));
+    assert_landmarks(d_y, &[("x", -0.5), ("x", 0.5)], 0.05, 0.0);
+}
+
 const GATED_PROXY: &str = r#"(name: "gated", actions: [(name: "u")],
     states: [(name: "x", min: 0.0, max: 1.0)], discretes: [(name: "b"), (name: "g")])"#;
 
