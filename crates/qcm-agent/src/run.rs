@@ -32,6 +32,15 @@ pub struct AgentOptions {
     /// from then on (the planner no longer counts on it there), as long as another row or region
     /// still gives that change for sure. `None` never revises.
     pub revise_after: Option<u32>,
+    /// Holding on against turning to and fro (default 40 steps; 0 never holds): when an action's
+    /// sign has been the opposite of the step before at each of the last [`CHATTER_STEPS`]
+    /// steps (turn left, turn right, turn left, ...), the run keeps the sign it has now for this
+    /// many steps, whatever the plan asks, as long as the plan asks that action for some sign
+    /// ([`AgentRun::holds`]). Two subgoals whose regions each send the robot into the other's
+    /// (a bearing between two regions on either side of ahead, one reachable only through a
+    /// stretch where a learned model never saw that turn) otherwise hold it there for the rest
+    /// of the run; a plan that is not of two minds never reverses an action at every step.
+    pub chatter_hold: u32,
     /// Steps after which the run stops and fails (default 3000).
     pub max_steps: u64,
     /// Whether a plan is reused while the abstract state stays the same (default `true`; see
@@ -46,6 +55,7 @@ impl Default for AgentOptions {
             plan: PlanOptions::default(),
             persistence: Persistence::default(),
             revise_after: Some(2),
+            chatter_hold: 40,
             max_steps: 3000,
             reuse_plans: true,
         }
@@ -93,6 +103,70 @@ pub struct AgentRun {
     pub n_missing: u64,
     /// The revisions of the model made while running ([`AgentOptions::revise_after`]), in order.
     pub revisions: Vec<Revision>,
+    /// The holds against turning to and fro ([`AgentOptions::chatter_hold`]), in order.
+    pub holds: Vec<Hold>,
+}
+
+/// How many steps in a row an action's sign must reverse before the run holds it (see
+/// [`AgentOptions::chatter_hold`]).
+pub const CHATTER_STEPS: usize = 6;
+
+/// A hold against turning to and fro: from `step` on, `action` kept `sign` (see
+/// [`AgentOptions::chatter_hold`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Hold {
+    /// The step at which the hold began.
+    pub step: u64,
+    /// The action held.
+    pub action: VarId,
+    /// The sign it kept.
+    pub sign: Sign,
+}
+
+/// Per action, the signs of the last steps and a hold in progress (see
+/// [`AgentOptions::chatter_hold`]).
+#[derive(Debug, Clone, Default)]
+struct Chatter {
+    /// The signs executed at the last [`CHATTER_STEPS`] steps, oldest first.
+    last: std::collections::VecDeque<Option<Sign>>,
+    /// Steps of the hold left, and the sign held.
+    hold: (u32, Option<Sign>),
+}
+
+impl Chatter {
+    /// The sign to execute when the plan asks for `asked`: the held one during a hold. A hold of
+    /// the sign asked now begins (returning `true`) where it reverses the last sign once more,
+    /// after the signs reversed at each of the last [`CHATTER_STEPS`] steps.
+    fn step(&mut self, asked: Option<Sign>, hold_for: u32) -> (Option<Sign>, bool) {
+        let mut began = false;
+        let sign = match asked {
+            Some(_) if self.hold.0 > 0 => {
+                self.hold.0 -= 1;
+                self.hold.1
+            }
+            Some(now) => {
+                let reverses = self.last.len() == CHATTER_STEPS
+                    && now != Sign::Zero
+                    && self
+                        .last
+                        .iter()
+                        .rev()
+                        .enumerate()
+                        .all(|(j, s)| *s == Some(if j % 2 == 0 { -now } else { now }));
+                if reverses && hold_for > 0 {
+                    self.hold = (hold_for, Some(now));
+                    began = true;
+                }
+                Some(now)
+            }
+            None => None,
+        };
+        if self.last.len() == CHATTER_STEPS {
+            self.last.pop_front();
+        }
+        self.last.push_back(sign);
+        (sign, began)
+    }
 }
 
 /// A row of the model revised while running: it may give `sign` from `step` on.
@@ -138,6 +212,8 @@ pub fn run<W: World>(
     let mut surprises = Surprises::default();
     let mut waits = Waits::default();
     let mut revisions = Vec::new();
+    let mut holds = Vec::new();
+    let mut chatter = vec![Chatter::default(); binding.actions.len()];
     // The state and the signs of the last step (buffers kept from step to step).
     let mut prev = State::from_fn(model, |_| None);
     let mut prev_signs: Vec<Option<Sign>> = Vec::new();
@@ -252,7 +328,19 @@ pub fn run<W: World>(
                 for (had, c) in had_choice.iter_mut().zip(&choices) {
                     *had = c.is_some();
                 }
-                let signs: Vec<_> = choices.iter().map(|c| c.as_ref().map(|c| c.sign)).collect();
+                let mut signs: Vec<_> =
+                    choices.iter().map(|c| c.as_ref().map(|c| c.sign)).collect();
+                for ((sign, chatter), action) in signs.iter_mut().zip(&mut chatter).zip(&actions) {
+                    let (executed, began) = chatter.step(*sign, options.chatter_hold);
+                    if let (true, Some(action), Some(sign)) = (began, action, executed) {
+                        holds.push(Hold {
+                            step: steps,
+                            action: *action,
+                            sign,
+                        });
+                    }
+                    *sign = executed;
+                }
                 let first = choices.iter().flatten().next();
                 if first.is_none() && !plan.blocked.is_empty() && plan.waiting.is_empty() {
                     why = plan.blocked.iter().map(|b| why_not(model, b)).collect();
@@ -329,6 +417,7 @@ pub fn run<W: World>(
         why_not: why,
         n_missing,
         revisions,
+        holds,
     }
 }
 
@@ -577,5 +666,36 @@ mod tests {
             }
         }
         assert!(n_runs > 20, "too few runs took steps: {n_runs}");
+    }
+
+    #[test]
+    fn an_action_reversed_at_every_step_is_held_and_one_that_is_not_never() {
+        use Sign::{Minus, Plus, Zero};
+        let mut chatter = Chatter::default();
+        let asked = [Plus, Minus, Plus, Minus, Plus, Minus];
+        for sign in asked {
+            assert_eq!(chatter.step(Some(sign), 3), (Some(sign), false));
+        }
+        // The seventh reversal in a row: the sign asked now is held, for three more steps,
+        // whatever the plan asks, while it asks something.
+        assert_eq!(chatter.step(Some(Plus), 3), (Some(Plus), true));
+        assert_eq!(chatter.step(Some(Minus), 3), (Some(Plus), false));
+        assert_eq!(chatter.step(None, 3), (None, false));
+        assert_eq!(chatter.step(Some(Minus), 3), (Some(Plus), false));
+        assert_eq!(chatter.step(Some(Zero), 3), (Some(Plus), false));
+        assert_eq!(chatter.step(Some(Minus), 3), (Some(Minus), false));
+
+        // A plan that turns two steps each way, or pauses, is never held; nor with no hold.
+        let mut steady = Chatter::default();
+        for sign in [
+            Plus, Plus, Minus, Minus, Plus, Plus, Minus, Minus, Plus, Zero, Minus, Plus,
+        ] {
+            assert_eq!(steady.step(Some(sign), 3), (Some(sign), false));
+        }
+        let mut off = Chatter::default();
+        for k in 0..20 {
+            let sign = if k % 2 == 0 { Plus } else { Minus };
+            assert_eq!(off.step(Some(sign), 0), (Some(sign), false));
+        }
     }
 }

@@ -35,6 +35,7 @@ fn setup(scenario: &Scenario) -> Option<(RobotWorld, Binding, AgentOptions)> {
         },
         persistence: control.persistence,
         revise_after: (control.revise_after > 0).then_some(control.revise_after),
+        chatter_hold: control.chatter_hold,
         max_steps: spec.max_steps,
         reuse_plans: true,
     };

@@ -167,6 +167,10 @@ pub struct ControlSpec {
     /// qualitative state, lets that row give it (see `qcm_agent::AgentOptions::revise_after`);
     /// 0 never revises.
     pub revise_after: u32,
+    /// Holding on against turning to and fro (default 40 steps): once the action's sign has
+    /// reversed at every one of six steps in a row, it is kept for this many steps, as long as
+    /// the plan asks for one (see `qcm_agent::AgentOptions::chatter_hold`); 0 never holds.
+    pub chatter_hold: u32,
 }
 
 impl Default for ControlSpec {
@@ -178,6 +182,7 @@ impl Default for ControlSpec {
             reach: true,
             face_floor_deg: 0.0,
             revise_after: 2,
+            chatter_hold: 40,
         }
     }
 }

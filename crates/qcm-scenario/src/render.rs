@@ -98,6 +98,12 @@ pub fn summary(report: &Report) -> String {
             let _ = writeln!(out, "  {r}");
         }
     }
+    if !report.holds.is_empty() {
+        let _ = writeln!(out, "\nheld on against turning to and fro:");
+        for h in &report.holds {
+            let _ = writeln!(out, "  {h}");
+        }
+    }
     if !report.why_not.is_empty() {
         let _ = writeln!(out, "\nno plan, because:");
         for w in &report.why_not {

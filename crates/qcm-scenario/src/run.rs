@@ -222,6 +222,10 @@ pub struct Report {
     /// each, in order.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub revisions: Vec<String>,
+    /// The holds against turning to and fro (see `ControlSpec::chatter_hold`), one line each, in
+    /// order.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub holds: Vec<String>,
 }
 
 /// One sample of the run, for drawing.
@@ -261,6 +265,7 @@ fn agent_options(scenario: &Scenario, step_s: f64) -> AgentOptions {
         },
         persistence: control.persistence,
         revise_after: (control.revise_after > 0).then_some(control.revise_after),
+        chatter_hold: control.chatter_hold,
         max_steps: scenario.file.spec.max_steps,
         reuse_plans: true,
     }
@@ -308,6 +313,20 @@ fn report_of(
             )
         })
         .collect();
+    let holds = done
+        .holds
+        .iter()
+        .map(|h| {
+            format!(
+                "from step {}: {} = {} for {} steps (it had turned one way and back at each of {} steps)",
+                h.step,
+                model.name(h.action),
+                h.sign,
+                scenario.file.spec.control.chatter_hold + 1,
+                qcm_agent::CHATTER_STEPS,
+            )
+        })
+        .collect();
     let report = Report {
         scenario: scenario.file.spec.name.clone(),
         model: scenario.model.name.clone(),
@@ -321,6 +340,7 @@ fn report_of(
         full_chain: done.chain,
         why_not: done.why_not,
         revisions,
+        holds,
     };
     (report, folded.entry_of)
 }
