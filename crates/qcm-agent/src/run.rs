@@ -34,9 +34,9 @@ pub struct AgentOptions {
     pub revise_after: Option<u32>,
     /// Holding on against turning to and fro (default 40 steps; 0 never holds): when an action's
     /// sign has been the opposite of the step before at each of the last [`CHATTER_STEPS`]
-    /// steps (turn left, turn right, turn left, ...), the run keeps the sign it has now for this
-    /// many steps, whatever the plan asks, as long as the plan asks that action for some sign
-    /// ([`AgentRun::holds`]). Two subgoals whose regions each send the robot into the other's
+    /// steps (turn left, turn right, turn left, ...) and the plan reverses it once more, the run
+    /// keeps the sign asked then for this many more steps, whatever the plan asks, as long as
+    /// the plan asks that action for some sign ([`AgentRun::holds`]). Two subgoals whose regions each send the robot into the other's
     /// (a bearing between two regions on either side of ahead, one reachable only through a
     /// stretch where a learned model never saw that turn) otherwise hold it there for the rest
     /// of the run; a plan that is not of two minds never reverses an action at every step.

@@ -43,8 +43,9 @@
 //! many cuts it could make, which would favour a proxy that names every place the system
 //! happened to sit. For an event, a node where no split pays alone looks one level ahead: a cut
 //! is made where it and the best splits of its two parts pay together (an event in a corner of
-//! two variables, where each strip alone holds too many samples without it). A continuous variable's interval must span more than `resolution` among its
-//! samples: a region is never a point.
+//! two variables, where each strip alone holds too many samples without it). A continuous
+//! variable's interval must span more than `resolution` among its samples: a region is never a
+//! point.
 //!
 //! The criterion tells noise from a region by how the contradicting samples lie, not by their
 //! share: samples scattered along every axis lower no interval's code, while a contiguous block
@@ -916,7 +917,9 @@ impl Grower<'_> {
     /// takes: which changes can happen at all depends on it (a latched button already pressed
     /// cannot be pressed, an object not held cannot be dropped), so each value's part is where
     /// one kind of event is told from its absence, and the samples that could not show it do
-    /// not dilute it. Parts that end up reading the same are merged again.
+    /// not dilute it. Parts that end up reading the same are merged again. Where the tree is
+    /// grown with a discrete context forced first ([`Grower::force`], see [`grow`]), the first
+    /// split is on that context instead.
     fn own_split(&self, sorted: &[Vec<u32>]) -> Option<Split> {
         let axis = match self.force {
             Some(axis) => axis,
