@@ -314,10 +314,13 @@ pub fn grow(
     // once above them: the tree split on that variable first is grown too, and the one with the
     // shorter description kept (see `Grower::description_bits`).
     if !options.events {
+        let mut shortest = None;
         for axis in grower.repeated_discrete_splits() {
             let lifted = run(Some(axis));
-            if lifted.description_bits() < grower.description_bits() {
+            let bits = lifted.description_bits();
+            if bits < *shortest.get_or_insert_with(|| grower.description_bits()) {
                 grower = lifted;
+                shortest = Some(bits);
             }
         }
     }
@@ -458,10 +461,7 @@ impl Grower<'_> {
             .zip(left.chunks(3))
             .zip(right.chunks(3))
             .filter(|((a, _), _)| a.iter().any(|&x| x > 0))
-            .map(|((a, l), r)| {
-                let k = a.iter().filter(|&&x| x > 0).count() as i32;
-                (3f64.powi(k) - 2.0).log2() - kh(a) + kh(l) + kh(r)
-            })
+            .map(|((a, l), r)| signs_bits(a) - kh(a) + kh(l) + kh(r))
             .sum()
     }
 
@@ -802,14 +802,8 @@ impl Grower<'_> {
             .leaves
             .iter()
             .flat_map(|l| &l.counts)
-            .map(|c| {
-                let k = c.iter().filter(|&&x| x > 0).count() as i32;
-                if k == 0 {
-                    0.0
-                } else {
-                    (3f64.powi(k) - 2.0).log2()
-                }
-            })
+            .filter(|c| c.iter().any(|&x| x > 0))
+            .map(|c| signs_bits(c))
             .sum();
         let marks: f64 = self
             .landmarks
@@ -1244,6 +1238,13 @@ impl Grower<'_> {
             });
         if keeps_order { marks } else { plain }
     }
+}
+
+/// The bits that say which signs a row with these counts shows (some of the three, at least
+/// one): `log2 (3^k - 2)` for `k` signs seen, as Fayyad & Irani's `Δ` counts them.
+fn signs_bits(counts: &[u32]) -> f64 {
+    let k = counts.iter().filter(|&&x| x > 0).count() as i32;
+    (3f64.powi(k) - 2.0).log2()
 }
 
 /// Two neighbouring leaves as one: bounds joined on `var`, counts summed, ranges seen joined.
