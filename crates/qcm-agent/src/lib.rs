@@ -40,4 +40,6 @@ pub use bind::{BindError, Binding};
 pub use chain::{ActionSign, ChainEntry, FoldedChain, fold_corrections, worked_on};
 pub use curious::Curious;
 pub use explore::{Babble, Chooser, explore_world};
-pub use run::{AgentOptions, AgentRun, CHATTER_STEPS, Hold, MISSED, Outcome, Revision, run};
+pub use run::{
+    AgentOptions, AgentRun, CHATTER_STEPS, Hold, MISSED, Outcome, PLACE_S, Revision, run,
+};

@@ -1,9 +1,9 @@
 //! The closed loop over a world: sense, plan, choose one sign per action variable, act, and
 //! record the subgoal chain.
 
-use qcm_algebra::Sign;
+use qcm_algebra::{Condition, Domain, Interval, OperatingRegion, Sign, SignSet};
 use qcm_drive::{Choice, Controller, Persistence};
-use qcm_model::{Model, RegionIdx, RelId, VarId};
+use qcm_model::{Model, RegionIdx, RelId, VarId, VarKind};
 use qcm_plan::{Goal, Plan, PlanOptions, Planner, Replanner, State, explain, why_not};
 use qcm_world::World;
 
@@ -20,9 +20,13 @@ pub struct AgentOptions {
     pub persistence: Persistence,
     /// Revising the model as it runs (default `Some(2)`): when a discrete value changes under a
     /// row of an action's that its region says cannot change it that way (a turn that presses
-    /// the bumper where the model says turns press nothing), and the same happens again this
-    /// many times in the same qualitative state (every relation's active region), the row may
-    /// give that sign from then on, for the rest of the run ([`AgentRun::revisions`]). A change
+    /// the bumper where the model says turns press nothing), and the same happens this many
+    /// times at the same place, the row may give that sign there from then on, for the rest of
+    /// the run ([`AgentRun::revisions`]). The place is qualitative: every relation's active
+    /// region, on the variables the step held still (a turn sweeps the bearings, not the
+    /// distances); and the revision holds only near where the change was last seen (within
+    /// [`PLACE_S`] of the fastest change of each quantity held still), in a narrowed copy of
+    /// the region listed before it ([`Model::widen_within`]). A change
     /// that no action is a parent of (a reflex, a latch, the world's perturbation) is not
     /// revised. The other way round too: where a row of an action's is sure to change a
     /// discrete value (a press, a grip) at a rate learned from samples (the row's evidence; a
@@ -182,6 +186,9 @@ pub struct Revision {
     pub row: Vec<Sign>,
     /// The sign it may give too.
     pub sign: Sign,
+    /// Where it may give it, when not over the whole region: the part of the region in the
+    /// qualitative state it was seen in (every relation's active region).
+    pub within: Option<OperatingRegion<VarId>>,
 }
 
 /// Runs the closed loop on `world` until the goal holds, the plan runs out, the episode ends or
@@ -212,6 +219,13 @@ pub fn run<W: World>(
     let mut surprises = Surprises::default();
     let mut waits = Waits::default();
     let mut revisions = Vec::new();
+    // For each relation, the region of `model` each of its listed regions is, or is part of
+    // (a revision where it was seen lists a narrowed copy of a region).
+    let mut origin: Vec<Vec<usize>> = model
+        .relations()
+        .iter()
+        .map(|r| (0..r.regions.len()).collect())
+        .collect();
     let mut holds = Vec::new();
     let mut chatter = vec![Chatter::default(); binding.actions.len()];
     // The state and the signs of the last step (buffers kept from step to step).
@@ -261,16 +275,19 @@ pub fn run<W: World>(
                 if let Some(after) = options.revise_after
                     && stepped_now
                     && let Some(r) = surprise(model, binding, &prev, &state, &prev_signs)
-                    && surprises.count(model, &prev, &r) >= after
                 {
-                    break Err(r);
+                    let place = place_of(model, binding, &prev, &prev_signs);
+                    if surprises.count(&r, &place) >= after {
+                        let within = place.and(&near(model, binding, &prev, &prev_signs));
+                        break Err((r, Some(within.unwrap_or(place))));
+                    }
                 }
                 if options.revise_after.is_some()
                     && stepped_now
                     && let Some(r) =
                         waits.missed(model, binding, &prev, &state, &prev_signs, world.step_s())
                 {
-                    break Err(r);
+                    break Err((r, None));
                 }
                 // A value never seen yet has no last value to stand in for it: wait (idle) until
                 // every observed variable has been reported once, within the budget.
@@ -399,16 +416,41 @@ pub fn run<W: World>(
                 Err(r) => r,
             }
         };
-        let (relation, region, row, sign) = revision;
-        if current.to_mut().widen(relation, region, &row, sign) {
-            revisions.push(Revision {
-                step: steps,
-                relation,
-                region,
-                row,
-                sign,
-            });
+        let ((relation, region, row, sign), within) = revision;
+        let RegionIdx::Listed(i) = region else {
+            continue;
+        };
+        // A change seen against the model is revised where it was seen (`within`: the place the
+        // surprises were counted at, near where the last one was), not over the whole region: a
+        // turn that presses the bumper at a wall does not press it everywhere. A sure change
+        // that did not come is revised over its region.
+        let n_before = current.relation(relation).regions.len();
+        let revised = match &within {
+            Some(within) => current
+                .to_mut()
+                .widen_within(relation, region, &row, sign, within)
+                .is_some(),
+            None => current.to_mut().widen(relation, region, &row, sign),
+        };
+        if !revised {
+            continue;
         }
+        let narrowed = current.relation(relation).regions.len() > n_before;
+        if narrowed {
+            // The narrowed copy is listed at `i`, the rest of the region after it.
+            let of = &mut origin[relation.index()];
+            of.insert(i, of[i]);
+            surprises.shift(relation, i);
+            waits.shift(relation, i);
+        }
+        revisions.push(Revision {
+            step: steps,
+            relation,
+            region: RegionIdx::Listed(origin[relation.index()][i]),
+            row,
+            sign,
+            within: within.map(|_| current.relation(relation).regions[i].when.clone()),
+        });
     };
     AgentRun {
         outcome,
@@ -424,25 +466,123 @@ pub fn run<W: World>(
 /// A surprise: a relation, its region, a row and the sign seen.
 type Surprise = (RelId, RegionIdx, Vec<Sign>, Sign);
 
-/// The surprises of a run, each with the qualitative state it was seen in (every relation's
-/// active region), and how often.
+/// The surprises of a run, each with the place it was seen at ([`place_of`]), and how often.
 #[derive(Default)]
 struct Surprises(Vec<(SeenIn, u32)>);
 
-/// A surprise with the qualitative state it was seen in.
-type SeenIn = (Surprise, Vec<Option<RegionIdx>>);
+/// A surprise with the place it was seen at.
+type SeenIn = (Surprise, OperatingRegion<VarId>);
+
+/// `region` after a region was listed before it at index `at` of the relation `rel`.
+fn shifted(rel: RelId, at: usize, (r, region): (RelId, RegionIdx)) -> RegionIdx {
+    match region {
+        RegionIdx::Listed(j) if r == rel && j >= at => RegionIdx::Listed(j + 1),
+        other => other,
+    }
+}
+
+/// Whether the model says a step from `before` under the actions' `signs` holds `v` still: its
+/// change relation gives only 0 for the row the step worked (or nothing in the model moves it).
+fn held_still(
+    model: &Model,
+    binding: &Binding,
+    before: &State,
+    signs: &[Option<Sign>],
+    v: VarId,
+) -> bool {
+    let Some(relation) = model.var(v).change.and_then(|c| model.relation_for(c)) else {
+        return true;
+    };
+    relation.active(|k| before.get(k)).is_some_and(|region| {
+        row_of(binding, relation, before, signs)
+            .and_then(|row| relation.table(region)?.eval(&row))
+            .is_some_and(|out| out == SignSet::from(Sign::Zero))
+    })
+}
+
+/// Where a step from `before` under the actions' `signs` was taken, qualitatively, as one
+/// region: every relation's active region there, each condition kept only on a variable the
+/// step held still ([`held_still`]). What the step itself moved it swept through, and is no
+/// place: a turn that pressed the bumper at a wall did so at that wall, at whatever bearing the
+/// turn had reached.
+fn place_of(
+    model: &Model,
+    binding: &Binding,
+    before: &State,
+    signs: &[Option<Sign>],
+) -> OperatingRegion<VarId> {
+    model
+        .relations()
+        .iter()
+        .filter_map(|rel| rel.region(rel.active(|v| before.get(v))?))
+        .fold(OperatingRegion { conditions: vec![] }, |acc, r| {
+            let held = OperatingRegion {
+                conditions: r
+                    .when
+                    .conditions
+                    .iter()
+                    .filter(|(v, _)| held_still(model, binding, before, signs, *v))
+                    .copied()
+                    .collect(),
+            };
+            // Each holds at `before`, so together they do (closed ranges): never empty.
+            acc.and(&held).unwrap_or(acc)
+        })
+}
+
+/// How near to where a surprise was last seen a revision holds ([`AgentOptions::revise_after`]):
+/// each quantity the step held still (but an angle) within what it moves in this many seconds
+/// at the fastest rate the model declares for its change, either side of its value there.
+pub const PLACE_S: f64 = 2.0;
+
+/// The values near those at `before` of every (non-angle) quantity that a step from there under
+/// `signs` held still: within what its fastest declared rate of change covers in [`PLACE_S`].
+/// A learned model places a wall by few landmarks, if any; a place where the robot was seen
+/// is finer than its qualitative cell. A quantity without a declared rate is not bounded.
+fn near(
+    model: &Model,
+    binding: &Binding,
+    before: &State,
+    signs: &[Option<Sign>],
+) -> OperatingRegion<VarId> {
+    let conditions = model
+        .ids()
+        .filter(|&v| {
+            let var = model.var(v);
+            var.kind == VarKind::State && !var.angle && held_still(model, binding, before, signs, v)
+        })
+        .filter_map(|v| {
+            let x = before.get(v)?;
+            let relation = model.var(v).change.and_then(|c| model.relation_for(c))?;
+            let rate = relation
+                .regions
+                .iter()
+                .flat_map(|r| r.rates.iter().map(|(_, rate)| rate.per_s))
+                .fold(0.0, f64::max);
+            let d = rate * PLACE_S;
+            let mut range = Interval::new(x - d, x + d).ok()?;
+            if let Domain::Continuous(domain) = model.var(v).domain {
+                range = range.intersection(&domain)?;
+            }
+            (rate > 0.0 && d.is_finite()).then_some((v, Condition::InRange(range)))
+        })
+        .collect();
+    OperatingRegion { conditions }
+}
 
 impl Surprises {
-    /// Counts `surprise`, seen from the state `before`; returns how often it has now been seen
-    /// in that qualitative state. The same surprise in the same state again: the model, not the
-    /// world's chance, is wrong there.
-    fn count(&mut self, model: &Model, before: &State, surprise: &Surprise) -> u32 {
-        let cells: Vec<Option<RegionIdx>> = model
-            .relations()
-            .iter()
-            .map(|rel| rel.active(|v| before.get(v)))
-            .collect();
-        let key = (surprise.clone(), cells);
+    /// Keeps the counts true after a region was listed at index `at` of the relation `rel`.
+    fn shift(&mut self, rel: RelId, at: usize) {
+        for (((r, region, _, _), _), _) in &mut self.0 {
+            *region = shifted(rel, at, (*r, *region));
+        }
+    }
+
+    /// Counts `surprise`, seen at `place` ([`place_of`]); returns how often it has now been
+    /// seen there. The same surprise at the same place again: the model, not the world's
+    /// chance, is wrong there.
+    fn count(&mut self, surprise: &Surprise, place: &OperatingRegion<VarId>) -> u32 {
+        let key = (surprise.clone(), place.clone());
         match self.0.iter_mut().find(|(seen, _)| *seen == key) {
             Some((_, n)) => {
                 *n += 1;
@@ -470,6 +610,13 @@ struct Waits(Vec<(WaitKey, f64)>);
 type WaitKey = (RelId, RegionIdx, Vec<Sign>);
 
 impl Waits {
+    /// Keeps the waits true after a region was listed at index `at` of the relation `rel`.
+    fn shift(&mut self, rel: RelId, at: usize) {
+        for ((r, region, _), _) in &mut self.0 {
+            *region = shifted(rel, at, (*r, *region));
+        }
+    }
+
     /// Counts the step from `before` to `after` (under the actions' `signs`, `step_s` long) for
     /// every discrete value whose change the row is sure of in its region (one sign, not 0, at a
     /// declared rate): the wait grows where the value did not change, and ends where it changed.
@@ -575,7 +722,22 @@ fn worked<'m>(
     {
         return None;
     }
-    let row: Option<Vec<Sign>> = relation
+    Some((
+        rel,
+        relation,
+        region,
+        row_of(binding, relation, before, signs)?,
+    ))
+}
+
+/// The row of `relation` a step worked: the actions chosen, the other parents' signs before it.
+fn row_of(
+    binding: &Binding,
+    relation: &qcm_model::Relation,
+    before: &State,
+    signs: &[Option<Sign>],
+) -> Option<Vec<Sign>> {
+    relation
         .parents
         .iter()
         .map(
@@ -584,8 +746,7 @@ fn worked<'m>(
                 None => before.get(*p).map(Sign::of),
             },
         )
-        .collect();
-    Some((rel, relation, region, row?))
+        .collect()
 }
 
 /// A discrete value that changed against the model: the relation of its change, the region

@@ -57,6 +57,12 @@ impl Interval {
     pub fn nearest(&self, x: f64) -> f64 {
         x.clamp(self.min, self.max)
     }
+
+    /// The values both ranges hold (a single landmark where they only touch), or `None` when
+    /// they hold none in common.
+    pub fn intersection(&self, other: &Interval) -> Option<Interval> {
+        Interval::new(self.min.max(other.min), self.max.min(other.max)).ok()
+    }
 }
 
 impl fmt::Display for Interval {
@@ -130,12 +136,91 @@ impl<K> OperatingRegion<K> {
             .filter(|(k, c)| !value(k).is_some_and(|x| c.holds(x)))
             .collect()
     }
+
+    /// The region where both hold: every condition of each, those of one kind on one variable
+    /// merged (ranges intersected, sign sets too), in the order of `self` and then of `other`'s
+    /// new variables; `None` when some variable is left no value.
+    pub fn and(&self, other: &OperatingRegion<K>) -> Option<OperatingRegion<K>>
+    where
+        K: PartialEq + Clone,
+    {
+        let mut conditions = self.conditions.clone();
+        for (k, c) in &other.conditions {
+            let same = conditions.iter_mut().find(|(j, d)| {
+                j == k
+                    && matches!(
+                        (d, c),
+                        (Condition::InRange(_), Condition::InRange(_))
+                            | (Condition::SignIn(_), Condition::SignIn(_))
+                    )
+            });
+            match (same, c) {
+                (Some((_, Condition::InRange(a))), Condition::InRange(b)) => {
+                    *a = a.intersection(b)?;
+                }
+                (Some((_, Condition::SignIn(a))), Condition::SignIn(b)) => {
+                    *a = a.intersection(*b);
+                    if a.is_empty() {
+                        return None;
+                    }
+                }
+                _ => conditions.push((k.clone(), *c)),
+            }
+        }
+        Some(OperatingRegion { conditions })
+    }
 }
 
 #[cfg(test)]
 #[allow(clippy::unwrap_used)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn two_regions_hold_together_where_each_of_their_conditions_does() {
+        let range = |a, b| Condition::InRange(Interval::new(a, b).unwrap());
+        let signs =
+            |s: &str| Condition::SignIn(s.chars().map(|c| Sign::from_char(c).unwrap()).collect());
+        let a = OperatingRegion {
+            conditions: vec![("x", range(0.0, 2.0)), ("k", signs("0+"))],
+        };
+        let b = OperatingRegion {
+            conditions: vec![
+                ("y", range(-1.0, 1.0)),
+                ("x", range(1.0, 3.0)),
+                ("k", signs("+")),
+            ],
+        };
+        let both = a.and(&b).unwrap();
+        assert_eq!(
+            both.conditions,
+            vec![
+                ("x", range(1.0, 2.0)),
+                ("k", signs("+")),
+                ("y", range(-1.0, 1.0))
+            ]
+        );
+        let values = |x: f64, y: f64, k: f64| {
+            move |v: &&str| {
+                Some(match *v {
+                    "x" => x,
+                    "y" => y,
+                    _ => k,
+                })
+            }
+        };
+        assert!(both.holds(values(1.5, 0.0, 1.0)));
+        assert!(!both.holds(values(0.5, 0.0, 1.0)), "outside b's range of x");
+        assert!(!both.holds(values(1.5, 0.0, 0.0)), "outside b's signs of k");
+        let apart = OperatingRegion {
+            conditions: vec![("x", range(2.5, 3.0))],
+        };
+        assert_eq!(a.and(&apart), None, "no x is in both");
+        let none = OperatingRegion {
+            conditions: vec![("k", signs("-"))],
+        };
+        assert_eq!(a.and(&none), None, "no sign of k is in both");
+    }
 
     #[test]
     fn interval_rejects_bad_bounds() {

@@ -283,6 +283,42 @@ impl Model {
         region.table.widen(row, sign)
     }
 
+    /// Revises what a row of a listed region gives only `within` part of it: a copy of the
+    /// region narrowed to `within` (the two regions' conditions together), whose row may also
+    /// give `sign`, is listed just before it, so that it is the one active there; the rest of
+    /// the region is left as it was. Returns the index of the region whose row now gives `sign`:
+    /// the region itself when it lies within `within` already (it is widened in place). `None`
+    /// when nothing changed: as for [`Self::widen`], or where the two hold nowhere together.
+    ///
+    /// The copy overlaps its region on purpose: a loaded model's regions partition the context
+    /// space, a revised one's are matched in order ([`Relation::active`]: the first that holds),
+    /// and the copy differs from the region it narrows only by the sign its row may also give.
+    pub fn widen_within(
+        &mut self,
+        id: RelId,
+        region: RegionIdx,
+        row: &[Sign],
+        sign: Sign,
+        within: &OperatingRegion<VarId>,
+    ) -> Option<RegionIdx> {
+        let RegionIdx::Listed(i) = region else {
+            return None;
+        };
+        let relation = self.relations.get_mut(id.0)?;
+        let base = relation.regions.get(i)?;
+        let when = base.when.and(within)?;
+        if when == base.when {
+            return self.widen(id, region, row, sign).then_some(region);
+        }
+        let mut narrowed = base.clone();
+        narrowed.when = when;
+        if !narrowed.table.widen(row, sign) {
+            return None;
+        }
+        relation.regions.insert(i, narrowed);
+        Some(region)
+    }
+
     /// A variable by id.
     pub fn var(&self, id: VarId) -> &Variable {
         &self.variables[id.0]

@@ -137,3 +137,58 @@ fn a_declaration_is_found_where_it_is_written_even_through_a_template() {
     assert_eq!(at("dist_red"), "\"dist_{e}\"");
     assert_eq!(qcm_model::locate_declaration(&source, path, "moon"), None);
 }
+
+#[test]
+fn a_row_widened_within_part_of_its_region_gives_the_new_sign_there_only() {
+    use qcm_algebra::{Condition, Interval, OperatingRegion, Sign, SignSet};
+    use qcm_model::RegionIdx;
+    let source = r#"(name: "w", actions: [(name: "push")],
+        states: [(name: "x", min: 0.0, max: 10.0)], discretes: [(name: "k", values: "0+")],
+        relations: [(target: "d_k", parents: ["push"], regions: [
+            (when: [("k", Is("0"))], table: {"-": "0", "0": "0", "+": "0"}),
+            (when: [("k", Is("+"))], table: {"-": "-", "0": "0", "+": "-"}),
+        ])])"#;
+    let mut model = qcm_model::load_str(source, "w.ron").expect("loads");
+    let (x, k) = (model.id("x").unwrap(), model.id("k").unwrap());
+    let rel = model.relation_id_for(model.id("d_k").unwrap()).unwrap();
+    let near = OperatingRegion {
+        conditions: vec![(x, Condition::InRange(Interval::new(2.0, 3.0).unwrap()))],
+    };
+    let at = RegionIdx::Listed(0);
+    assert_eq!(
+        model.widen_within(rel, at, &[Sign::Plus], Sign::Plus, &near),
+        Some(at)
+    );
+    let relation = model.relation(rel);
+    assert_eq!(relation.regions.len(), 3, "a narrowed copy is listed first");
+    let gives = |x_value: f64| {
+        let region = relation
+            .active(|v| Some(if v == x { x_value } else { 0.0 }))
+            .unwrap();
+        relation.table(region).unwrap().eval(&[Sign::Plus]).unwrap()
+    };
+    assert_eq!(gives(2.5), SignSet::from_iter([Sign::Zero, Sign::Plus]));
+    assert_eq!(gives(5.0), SignSet::from(Sign::Zero), "the rest as it was");
+    assert_eq!(
+        relation.regions[0].when.conditions,
+        vec![
+            (k, Condition::SignIn(SignSet::from(Sign::Zero))),
+            (x, Condition::InRange(Interval::new(2.0, 3.0).unwrap()))
+        ]
+    );
+    // Within the narrowed copy again: it is widened in place, nothing more is listed.
+    assert_eq!(
+        model.widen_within(rel, at, &[Sign::Minus], Sign::Plus, &near),
+        Some(at)
+    );
+    assert_eq!(model.relation(rel).regions.len(), 3);
+    // Where the region and the place hold nowhere together, nothing changes.
+    let pressed = RegionIdx::Listed(2);
+    let free = OperatingRegion {
+        conditions: vec![(k, Condition::SignIn(SignSet::from(Sign::Zero)))],
+    };
+    assert_eq!(
+        model.widen_within(rel, pressed, &[Sign::Zero], Sign::Plus, &free),
+        None
+    );
+}

@@ -163,9 +163,9 @@ pub struct ControlSpec {
     /// twice the noise's standard deviation keeps the robot from correcting on noise.
     pub face_floor_deg: f64,
     /// Revising the model as it runs (default 2): a change of a discrete value that an action
-    /// brought about where the model's row says it cannot, seen this many times in the same
-    /// qualitative state, lets that row give it (see `qcm_agent::AgentOptions::revise_after`);
-    /// 0 never revises.
+    /// brought about where the model's row says it cannot, seen this many times at the same
+    /// place, lets that row give it there, near where it was last seen (see
+    /// `qcm_agent::AgentOptions::revise_after`); 0 never revises.
     pub revise_after: u32,
     /// Holding on against turning to and fro (default 40 steps): once the action's sign has
     /// reversed at every one of six steps in a row, it is kept for this many steps, as long as

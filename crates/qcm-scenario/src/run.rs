@@ -273,6 +273,18 @@ fn agent_options(scenario: &Scenario, step_s: f64) -> AgentOptions {
 
 /// The report of a finished agent run: its outcome, the chain folded for reading and as it
 /// happened, and the plan in plain language.
+/// A bound as a report prints it: three decimals at most (infinite ones as `inf`).
+fn round(x: f64) -> String {
+    if x.is_finite() {
+        let r = (x * 1000.0).round() / 1000.0;
+        format!("{r}")
+    } else if x > 0.0 {
+        "inf".to_owned()
+    } else {
+        "-inf".to_owned()
+    }
+}
+
 fn report_of(
     scenario: &Scenario,
     done: qcm_agent::AgentRun,
@@ -292,15 +304,30 @@ fn report_of(
                 .zip(&r.row)
                 .map(|(p, s)| format!("{} = {s}", model.name(*p)))
                 .collect();
-            let region = match r.region {
+            let mut region = match r.region {
                 qcm_model::RegionIdx::Listed(i) => format!("region {}", i + 1),
                 qcm_model::RegionIdx::Otherwise => "otherwise".to_owned(),
             };
+            if let Some(within) = &r.within {
+                let place: Vec<String> = within
+                    .conditions
+                    .iter()
+                    .map(|(v, c)| match c {
+                        // A place near where it was seen: its bounds to the millimetre or
+                        // the tenth of a degree are enough to read.
+                        qcm_algebra::Condition::InRange(r) => {
+                            format!("{} in [{}, {}]", model.name(*v), round(r.min()), round(r.max()))
+                        }
+                        _ => format!("{} {c}", model.name(*v)),
+                    })
+                    .collect();
+                region = format!("{region} where it was seen: {}", place.join(", "));
+            }
             let why = if r.sign == qcm_algebra::Sign::Zero {
                 "the change it is sure of there did not come for longer than its learned rate makes likely".to_owned()
             } else {
                 format!(
-                    "seen {} times in one state where the model said it cannot",
+                    "seen {} times there where the model said it cannot",
                     scenario.file.spec.control.revise_after
                 )
             };

@@ -68,3 +68,31 @@ fn a_model_revised_while_running_gives_up_a_grip_that_does_not_come() {
         revised.revisions
     );
 }
+
+/// A revision holds where the change was seen, not over the whole region. Guided seed 19's
+/// model at 24,000 steps never saw the bumper pressed at the wall. On layout 2 of the working
+/// set it turns at the wall and presses the bumper there, in turns either way. Revised over the
+/// whole region (as the run did before revisions had a place), the model then held that any
+/// turn may press the bumper anywhere: the planner no longer turned to face the button (a turn
+/// that may stop the approach does not pay), and the robot circled the button with it at its
+/// side for the rest of the run. Revised where it was seen, it faces the button and completes
+/// the task.
+#[test]
+fn a_model_revised_where_it_was_seen_still_faces_the_button_elsewhere() {
+    let (fixed, revised) = without_and_with_revisions(19, 24_000, 2);
+    assert!(!fixed.success, "{}", qcm_scenario::summary(&fixed));
+    assert!(revised.success, "{}", qcm_scenario::summary(&revised));
+    let at_wall: Vec<&String> = revised
+        .revisions
+        .iter()
+        .filter(|r| r.contains("d_bumper may be +"))
+        .collect();
+    assert!(!at_wall.is_empty(), "{:?}", revised.revisions);
+    for r in at_wall {
+        // The place: what the turn held still (the distances), near where it was seen; not
+        // the bearings it swept through.
+        assert!(r.contains("where it was seen: "), "{r}");
+        assert!(r.contains("dist_green in ["), "{r}");
+        assert!(!r.contains("or_"), "{r}");
+    }
+}
