@@ -228,18 +228,32 @@ impl<'m> Planner<'m> {
         // that any drive may press, by a region that bounds no value from above) is no worse
         // for being faced first; where the stop has a place (a wall ahead), facing may drive
         // into it. A range open upward (everywhere farther than some distance, as a revision
-        // at the arena's edge says) is no place.
+        // at the arena's edge says) is no place, nor a bound on what the approach does not move
+        // (a revision made where the robot was seen bounds the distance of a load it left
+        // lying): driving on cannot run into it.
         let anywhere = |_: VarId| true;
-        let has_place =
-            |k: VarId| {
-                self.change_relation(k)
-                    .is_some_and(|r| match r.active(|v| at.get(v)) {
-                        Some(RegionIdx::Listed(i)) => r.regions[i].when.conditions.iter().any(
-                            |(_, c)| matches!(c, Condition::InRange(r) if r.max().is_finite()),
-                        ),
-                        _ => false,
-                    })
-            };
+        let approach_rows = relation
+            .active(|k| at.get(k))
+            .and_then(|r| relation.table(r))
+            .map(|t| t.inverse(desired))
+            .unwrap_or_default();
+        let moved = |v: VarId| {
+            approach_rows.iter().any(|row| {
+                self.effect(v, relation, row, &at)
+                    .is_some_and(|out| out.iter().any(|s| s != Sign::Zero))
+            })
+        };
+        let has_place = |k: VarId| {
+            self.change_relation(k)
+                .is_some_and(|r| match r.active(|v| at.get(v)) {
+                    Some(RegionIdx::Listed(i)) => {
+                        r.regions[i].when.conditions.iter().any(|(v, c)| {
+                            matches!(c, Condition::InRange(r) if r.max().is_finite()) && moved(*v)
+                        })
+                    }
+                    _ => false,
+                })
+        };
         // A turn to the tangent past a band round another point (a bearing other than 0,
         // `clear.rs`) is placed by where the band lies, which the check would only repeat with
         // the band's own region: it is judged by the turn alone.
