@@ -273,6 +273,7 @@ impl<'m> Planner<'m> {
                 if self.face_first(chain, subgoal.var, change, desired, state, plan) {
                     return;
                 }
+                let before = (plan.proposals.len(), plan.waiting.len());
                 self.follow(
                     chain,
                     Subgoal {
@@ -283,6 +284,21 @@ impl<'m> Planner<'m> {
                     state,
                     plan,
                 );
+                // An angle reaches its target the other way round too: where the model knows no
+                // way to move it the short way from here (a learned band where that turn was
+                // never seen), it is moved the long way.
+                if var.angle && (plan.proposals.len(), plan.waiting.len()) == before {
+                    self.follow(
+                        chain,
+                        Subgoal {
+                            var: change,
+                            target: Target::Sign(-desired),
+                        },
+                        Via::Change,
+                        state,
+                        plan,
+                    );
+                }
             }
             // Ranges or values asked of an action or a change are rejected when goals are built;
             // one that arrives anyway is a branch with nothing to do.

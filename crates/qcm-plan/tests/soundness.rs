@@ -134,22 +134,18 @@ fn signs_asked(model: &Model, prev: &Subgoal, state: &State) -> Vec<Sign> {
     }
 }
 
-/// The signs of change that move a value toward its target (one, or two for a range on an
-/// angle, which may be approached either way).
+/// The signs of change that move a value toward its target: one, or both for an angle, which
+/// reaches any target either way round (the planner goes the long way only where the model
+/// knows no way to go the short one, which this check does not repeat).
 fn toward_target(model: &Model, prev: &Subgoal, state: &State) -> Vec<Sign> {
     let var = model.var(prev.var());
     let Some(x) = state.get(prev.var()) else {
         return Vec::new();
     };
-    let toward = |to: f64| Sign::of(if var.angle { wrap_deg(to - x) } else { to - x });
+    let toward = |to: f64| Sign::of(to - x);
     match prev.target() {
+        _ if var.angle => vec![Sign::Minus, Sign::Plus],
         Target::Approx { value, .. } => vec![toward(value)],
-        // On a bound's angle from outside (180 for a range from -180), the range is just past it.
-        Target::Range(range) if var.angle => match (toward(range.min()), toward(range.max())) {
-            (Sign::Zero, _) => vec![Sign::Plus],
-            (_, Sign::Zero) => vec![Sign::Minus],
-            (to_min, to_max) => vec![to_min, to_max],
-        },
         Target::Range(range) => vec![toward(range.nearest(x))],
         Target::Sign(sign) => vec![Sign::of(f64::from(sign.value() - Sign::of(x).value()))],
     }
