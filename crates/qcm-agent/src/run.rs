@@ -180,14 +180,14 @@ pub struct Revision {
     pub step: u64,
     /// The relation.
     pub relation: RelId,
-    /// Its region.
+    /// Its region, in the model the run started with.
     pub region: RegionIdx,
     /// The row (one sign per parent).
     pub row: Vec<Sign>,
     /// The sign it may give too.
     pub sign: Sign,
-    /// Where it may give it, when not over the whole region: the part of the region in the
-    /// qualitative state it was seen in (every relation's active region).
+    /// Where it may give it, when not over the whole region: the part of the region at the
+    /// place it was seen, near where it was last seen (the conditions of the revised copy).
     pub within: Option<OperatingRegion<VarId>>,
 }
 

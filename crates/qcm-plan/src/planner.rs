@@ -287,7 +287,10 @@ impl<'m> Planner<'m> {
                 // An angle reaches its target the other way round too: where the model knows no
                 // way to move it the short way from here (a learned band where that turn was
                 // never seen), it is moved the long way.
-                if var.angle && (plan.proposals.len(), plan.waiting.len()) == before {
+                if var.angle
+                    && desired != Sign::Zero
+                    && (plan.proposals.len(), plan.waiting.len()) == before
+                {
                     self.follow(
                         chain,
                         Subgoal {
