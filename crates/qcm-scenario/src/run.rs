@@ -271,8 +271,6 @@ fn agent_options(scenario: &Scenario, step_s: f64) -> AgentOptions {
     }
 }
 
-/// The report of a finished agent run: its outcome, the chain folded for reading and as it
-/// happened, and the plan in plain language.
 /// A bound as a report prints it: three decimals at most (infinite ones as `inf`).
 fn round(x: f64) -> String {
     if x.is_finite() {
@@ -285,6 +283,8 @@ fn round(x: f64) -> String {
     }
 }
 
+/// The report of a finished agent run: its outcome, the chain folded for reading and as it
+/// happened, and the plan in plain language.
 fn report_of(
     scenario: &Scenario,
     done: qcm_agent::AgentRun,
@@ -313,8 +313,8 @@ fn report_of(
                     .conditions
                     .iter()
                     .map(|(v, c)| match c {
-                        // A place near where it was seen: its bounds to the millimetre or
-                        // the tenth of a degree are enough to read.
+                        // A place near where it was seen: its bounds to three decimals
+                        // (a millimetre) are enough to read.
                         qcm_algebra::Condition::InRange(r) => {
                             format!("{} in [{}, {}]", model.name(*v), round(r.min()), round(r.max()))
                         }
