@@ -276,9 +276,10 @@ pub fn run<W: World>(
                     && stepped_now
                     && let Some(r) = surprise(model, binding, &prev, &state, &prev_signs)
                 {
-                    let place = place_of(model, binding, &prev, &prev_signs);
+                    let still = held_still(model, binding, &prev, &prev_signs);
+                    let place = place_of(model, &prev, &still);
                     if surprises.count(&r, &place) >= after {
-                        let within = place.and(&near(model, binding, &prev, &prev_signs));
+                        let within = place.and(&near(model, &prev, &still));
                         break Err((r, Some(within.unwrap_or(place))));
                     }
                 }
@@ -481,36 +482,35 @@ fn shifted(rel: RelId, at: usize, (r, region): (RelId, RegionIdx)) -> RegionIdx 
     }
 }
 
-/// Whether the model says a step from `before` under the actions' `signs` holds `v` still: its
-/// change relation gives only 0 for the row the step worked (or nothing in the model moves it).
+/// For each variable (by index), whether the model says a step from `before` under the
+/// actions' `signs` held it still: its change relation gives only 0 for the row the step worked
+/// (or nothing in the model moves it).
 fn held_still(
     model: &Model,
     binding: &Binding,
     before: &State,
     signs: &[Option<Sign>],
-    v: VarId,
-) -> bool {
-    let Some(relation) = model.var(v).change.and_then(|c| model.relation_for(c)) else {
-        return true;
-    };
-    relation.active(|k| before.get(k)).is_some_and(|region| {
-        row_of(binding, relation, before, signs)
-            .and_then(|row| relation.table(region)?.eval(&row))
-            .is_some_and(|out| out == SignSet::from(Sign::Zero))
-    })
+) -> Vec<bool> {
+    model
+        .ids()
+        .map(|v| {
+            let Some(relation) = model.var(v).change.and_then(|c| model.relation_for(c)) else {
+                return true;
+            };
+            relation.active(|k| before.get(k)).is_some_and(|region| {
+                row_of(binding, relation, before, signs)
+                    .and_then(|row| relation.table(region)?.eval(&row))
+                    .is_some_and(|out| out == SignSet::from(Sign::Zero))
+            })
+        })
+        .collect()
 }
 
-/// Where a step from `before` under the actions' `signs` was taken, qualitatively, as one
-/// region: every relation's active region there, each condition kept only on a variable the
-/// step held still ([`held_still`]). What the step itself moved it swept through, and is no
-/// place: a turn that pressed the bumper at a wall did so at that wall, at whatever bearing the
-/// turn had reached.
-fn place_of(
-    model: &Model,
-    binding: &Binding,
-    before: &State,
-    signs: &[Option<Sign>],
-) -> OperatingRegion<VarId> {
+/// Where a step from `before` was taken, qualitatively, as one region: every relation's active
+/// region there, each condition kept only on a variable the step held `still` ([`held_still`]).
+/// What the step itself moved it swept through, and is no place: a turn that pressed the bumper
+/// at a wall did so at that wall, at whatever bearing the turn had reached.
+fn place_of(model: &Model, before: &State, still: &[bool]) -> OperatingRegion<VarId> {
     model
         .relations()
         .iter()
@@ -521,7 +521,7 @@ fn place_of(
                     .when
                     .conditions
                     .iter()
-                    .filter(|(v, _)| held_still(model, binding, before, signs, *v))
+                    .filter(|(v, _)| still[v.index()])
                     .copied()
                     .collect(),
             };
@@ -535,21 +535,16 @@ fn place_of(
 /// at the fastest rate the model declares for its change, either side of its value there.
 pub const PLACE_S: f64 = 2.0;
 
-/// The values near those at `before` of every (non-angle) quantity that a step from there under
-/// `signs` held still: within what its fastest declared rate of change covers in [`PLACE_S`].
-/// A learned model places a wall by few landmarks, if any; a place where the robot was seen
-/// is finer than its qualitative cell. A quantity without a declared rate is not bounded.
-fn near(
-    model: &Model,
-    binding: &Binding,
-    before: &State,
-    signs: &[Option<Sign>],
-) -> OperatingRegion<VarId> {
+/// The values near those at `before` of every (non-angle) quantity that a step from there held
+/// `still`: within what its fastest declared rate of change covers in [`PLACE_S`]. A learned
+/// model places a wall by few landmarks, if any; a place where the robot was seen is finer than
+/// its qualitative cell. A quantity without a declared rate is not bounded.
+fn near(model: &Model, before: &State, still: &[bool]) -> OperatingRegion<VarId> {
     let conditions = model
         .ids()
         .filter(|&v| {
             let var = model.var(v);
-            var.kind == VarKind::State && !var.angle && held_still(model, binding, before, signs, v)
+            var.kind == VarKind::State && !var.angle && still[v.index()]
         })
         .filter_map(|v| {
             let x = before.get(v)?;

@@ -232,13 +232,18 @@ impl<'m> Planner<'m> {
         // (a revision made where the robot was seen bounds the distance of a load it left
         // lying): driving on cannot run into it.
         let anywhere = |_: VarId| true;
-        let approach_rows = relation
-            .active(|k| at.get(k))
-            .and_then(|r| relation.table(r))
-            .map(|t| t.inverse(desired))
-            .unwrap_or_default();
+        // The approach's rows at `at`, found only when a place is asked about (the last of the
+        // checks below, on the planner's every facing decision).
+        let approach_rows = std::cell::OnceCell::new();
         let moved = |v: VarId| {
-            approach_rows.iter().any(|row| {
+            let rows: &Vec<Vec<Sign>> = approach_rows.get_or_init(|| {
+                relation
+                    .active(|k| at.get(k))
+                    .and_then(|r| relation.table(r))
+                    .map(|t| t.inverse(desired))
+                    .unwrap_or_default()
+            });
+            rows.iter().any(|row| {
                 self.effect(v, relation, row, &at)
                     .is_some_and(|out| out.iter().any(|s| s != Sign::Zero))
             })
