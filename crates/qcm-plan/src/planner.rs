@@ -599,6 +599,13 @@ impl<'m> Planner<'m> {
                     .unwrap_or(&r.when.conditions);
                 (idx, unmet_in(conditions, value))
             })
+            // A region whose conditions all hold, yet that is not the active one, is entered off
+            // a landmark it shares with an earlier region (below); one that holds the state
+            // inside, not on a border, lies under an earlier region that overlaps it (a
+            // revision's narrowed copy, see `Model::widen_within`) and cannot be entered here.
+            .filter(|(idx, unmet)| {
+                !unmet.is_empty() || on_a_border(&relation.regions[*idx].when.conditions, value)
+            })
             .min_by_key(|(idx, unmet)| {
                 let stops = heading.is_some_and(|(x, from, to)| {
                     !goes_all_the_way(relation, unmet, x, (from, to), sign, state)
@@ -907,6 +914,14 @@ fn unmet_in(
         .iter()
         .filter(|(k, c)| !value(*k).is_some_and(|x| c.holds(x)))
         .collect()
+}
+
+/// Whether a value sits on an end of the range of one of `conditions`.
+fn on_a_border(conditions: &[(VarId, Condition)], value: impl Fn(VarId) -> Option<f64>) -> bool {
+    conditions.iter().any(|(k, condition)| {
+        matches!((condition, value(*k)), (Condition::InRange(range), Some(x))
+            if x == range.min() || x == range.max())
+    })
 }
 
 /// A region's conditions, by variable.
