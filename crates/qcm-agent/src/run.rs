@@ -218,6 +218,7 @@ pub fn run<W: World>(
     let mut current = std::borrow::Cow::Borrowed(model);
     let mut surprises = Surprises::default();
     let mut waits = Waits::default();
+    let mut flows = Flows::default();
     let mut revisions = Vec::new();
     // For each relation, the region of `model` each of its listed regions is, or is part of
     // (a revision where it was seen lists a narrowed copy of a region).
@@ -272,9 +273,15 @@ pub fn run<W: World>(
                 }
                 n_missing += u64::from(missing);
                 let stepped_now = std::mem::take(&mut stepped);
+                let against = if stepped_now {
+                    flows.step(model, binding, &prev, &state, &prev_signs, world.step_s())
+                } else {
+                    None
+                };
                 if let Some(after) = options.revise_after
                     && stepped_now
-                    && let Some(r) = surprise(model, binding, &prev, &state, &prev_signs)
+                    && let Some(r) =
+                        surprise(model, binding, &prev, &state, &prev_signs).or(against)
                 {
                     let still = held_still(model, binding, &prev, &prev_signs);
                     let place = place_of(model, &prev, &still);
@@ -433,6 +440,8 @@ pub fn run<W: World>(
                 .is_some(),
             None => current.to_mut().widen(relation, region, &row, sign),
         };
+        // What the flows did so far was read against the model before the revision.
+        flows = Flows::default();
         if !revised {
             continue;
         }
@@ -683,6 +692,137 @@ impl Waits {
     }
 }
 
+/// How long a flow must have gone against its row before it counts as a surprise
+/// ([`Flows`]): longer than sensor noise and a step's jitter can fake.
+pub const FLOW_WINDOW_S: f64 = 0.5;
+
+/// The least share of its row's declared rate at which a flow that went against the row counts
+/// as a surprise ([`Flows`]): near a landmark, where a learned border sits a few degrees off the
+/// true one, a flow goes the other way slowly.
+pub const FLOW_SHARE: f64 = 0.5;
+
+/// The least share of a stretch's steps that must each have moved its quantity the way the
+/// stretch went ([`Flows`]): a flow the model has wrong goes the other way step after step;
+/// noise on a slow change goes either way.
+pub const FLOW_STEADY: f64 = 0.8;
+
+/// A step that moves a quantity by more than this many times the most its fastest declared rate
+/// covers in a step is the world's doing (a push, an object moved), not a flow: the stretch
+/// starts again after it ([`Flows`]).
+pub const FLOW_JUMP: f64 = 5.0;
+
+/// For each observed quantity (by index), the stretch of steps its change relation has been
+/// worked under one row of one region, and the net change over it.
+#[derive(Default)]
+struct Flows(Vec<Option<Stretch>>);
+
+/// Steps under one row of one region of a quantity's change relation.
+struct Stretch {
+    /// The relation, its region and the row.
+    at: (RelId, RegionIdx, Vec<Sign>),
+    /// How long, in seconds.
+    seconds: f64,
+    /// The quantity's net change over them (the short way round for an angle).
+    net: f64,
+    /// How many steps of the stretch moved the quantity up, and how many down.
+    ups: u32,
+    downs: u32,
+}
+
+impl Flows {
+    /// Counts the step from `before` to `after` (under the actions' `signs`, `step_s` long) for
+    /// every observed quantity whose change an action is a parent of. Returns a surprise (the
+    /// row may give the sign seen) for the first quantity that has moved against every sign its
+    /// row gives for at least [`FLOW_WINDOW_S`], at no less than [`FLOW_SHARE`] of the row's
+    /// declared rate and that way at most steps ([`FLOW_STEADY`]): a drive that carries the
+    /// object away from where the model says it brings it nearer. A row without a declared
+    /// rate, or a quantity held (0 seen where the model says it moves: a robot stopped at a
+    /// wall), is not judged; a jump ([`FLOW_JUMP`]) starts the stretch again.
+    fn step(
+        &mut self,
+        model: &Model,
+        binding: &Binding,
+        before: &State,
+        after: &State,
+        signs: &[Option<Sign>],
+        step_s: f64,
+    ) -> Option<Surprise> {
+        let n = model.ids().count();
+        if self.0.len() < n {
+            self.0.resize_with(n, || None);
+        }
+        let mut found = None;
+        for (k, _) in &binding.observed {
+            let var = model.var(*k);
+            let slot = &mut self.0[k.index()];
+            let (VarKind::State, Some(x), Some(y)) = (var.kind, before.get(*k), after.get(*k))
+            else {
+                *slot = None;
+                continue;
+            };
+            let Some((rel, relation, region, row)) = worked(model, binding, *k, before, signs)
+            else {
+                *slot = None;
+                continue;
+            };
+            let delta = if var.angle {
+                qcm_model::wrap_deg(y - x)
+            } else {
+                y - x
+            };
+            let fastest = relation
+                .regions
+                .iter()
+                .flat_map(|r| r.rates.iter().map(|(_, rate)| rate.per_s + rate.spread))
+                .fold(0.0, f64::max);
+            let at = (rel, region, row);
+            let stretch = match slot {
+                Some(s) if s.at == at && delta.abs() <= FLOW_JUMP * fastest * step_s => s,
+                _ => slot.insert(Stretch {
+                    at,
+                    seconds: 0.0,
+                    net: 0.0,
+                    ups: 0,
+                    downs: 0,
+                }),
+            };
+            stretch.seconds += step_s;
+            stretch.net += delta;
+            match Sign::of(delta) {
+                Sign::Plus => stretch.ups += 1,
+                Sign::Minus => stretch.downs += 1,
+                Sign::Zero => {}
+            }
+            if found.is_some() || stretch.seconds < FLOW_WINDOW_S {
+                continue;
+            }
+            let (rel, region, row) = &stretch.at;
+            let seen = Sign::of(stretch.net);
+            let steady = match seen {
+                Sign::Plus => stretch.ups,
+                Sign::Minus => stretch.downs,
+                Sign::Zero => 0,
+            };
+            let n = stretch.seconds / step_s;
+            let (Some(out), Some(rate)) = (
+                relation.table(*region).and_then(|t| t.eval(row)),
+                relation.region(*region).and_then(|r| r.rate(row)),
+            ) else {
+                continue;
+            };
+            if seen != Sign::Zero
+                && f64::from(steady) >= FLOW_STEADY * n
+                && !out.contains(seen)
+                && !out.contains(Sign::Zero)
+                && stretch.net.abs() >= FLOW_SHARE * rate.per_s * stretch.seconds
+            {
+                found = Some((*rel, *region, row.clone(), seen));
+            }
+        }
+        found
+    }
+}
+
 /// Each observed discrete value with its values before and after a step.
 fn discrete_steps<'a>(
     model: &'a Model,
@@ -822,6 +962,81 @@ mod tests {
             }
         }
         assert!(n_runs > 20, "too few runs took steps: {n_runs}");
+    }
+
+    /// A model with the valve's rows swapped over the middle of the tank (draining fills it):
+    /// the run drains to fill, sees the level fall step after step for longer than the window
+    /// and revises that row to the sign seen, where it was seen; without revisions it drains
+    /// the tank to the bottom and stays there.
+    #[test]
+    fn a_flow_that_goes_against_its_row_is_revised_after_the_window() {
+        let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../models/tank.ron");
+        let source = std::fs::read_to_string(path).unwrap();
+        let right =
+            r#"(when: [("level", In(0.001, 0.999))], table: {"-": "-", "0": "0", "+": "+"}"#;
+        let wrong =
+            r#"(when: [("level", In(0.001, 0.999))], table: {"-": "+", "0": "0", "+": "-"}"#;
+        assert_eq!(source.matches(right).count(), 1);
+        let model = qcm_model::load_str(&source.replace(right, wrong), path).unwrap();
+        let goal = Goal(vec![
+            Subgoal::new(
+                &model,
+                "level",
+                Target::Approx {
+                    value: 0.8,
+                    tolerance: 0.01,
+                },
+            )
+            .unwrap(),
+        ]);
+        let setup = TankSetup {
+            level_m: 0.5,
+            temp_c: 20.0,
+        };
+        let tank = Tank::new(TankParams::default(), setup).unwrap();
+        let binding = Binding::new(&model, &tank).unwrap();
+        let run_with = |revise_after| {
+            let options = AgentOptions {
+                revise_after,
+                max_steps: 600,
+                ..AgentOptions::default()
+            };
+            run(
+                &mut tank.clone(),
+                &binding,
+                &model,
+                &goal,
+                &options,
+                |_, _| {},
+            )
+        };
+        let revised = run_with(Some(2));
+        let first = revised.revisions.first().expect("a revision");
+        let d_level = model.relation_id_for(model.id("d_level").unwrap()).unwrap();
+        assert_eq!(
+            (
+                first.relation,
+                first.region,
+                first.row.as_slice(),
+                first.sign
+            ),
+            (
+                d_level,
+                RegionIdx::Listed(1),
+                [Sign::Minus].as_slice(),
+                Sign::Minus
+            )
+        );
+        // After the window and two steps against the row, not before.
+        let window = (FLOW_WINDOW_S / tank.step_s()).ceil() as u64;
+        assert!(
+            (window..window + 4).contains(&first.step),
+            "revised at step {}, window {window} steps",
+            first.step
+        );
+        let unrevised = run_with(None);
+        assert!(unrevised.revisions.is_empty());
+        assert_ne!(unrevised.outcome, Outcome::Attained);
     }
 
     #[test]
