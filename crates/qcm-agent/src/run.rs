@@ -280,13 +280,20 @@ pub fn run<W: World>(
                 };
                 if let Some(after) = options.revise_after
                     && stepped_now
-                    && let Some(r) =
-                        surprise(model, binding, &prev, &state, &prev_signs).or(against)
+                    && let Some((r, swept)) = surprise(model, binding, &prev, &state, &prev_signs)
+                        .map(|r| (r, None))
+                        .or(against.map(|(r, swept)| (r, Some(swept))))
                 {
                     let still = held_still(model, binding, &prev, &prev_signs);
                     let place = place_of(model, &prev, &still);
                     if surprises.count(&r, &place) >= after {
-                        let within = place.and(&near(model, &prev, &still));
+                        // A flow's sign turns with what the step moves (a turn swings a carried
+                        // load nearer on one side, away on the other): it is revised only over
+                        // the values its stretch went through.
+                        let swept = swept.map(|box_| moved_in(model, &box_, &still));
+                        let within = place
+                            .and(&near(model, &prev, &still))
+                            .and_then(|w| swept.map_or(Some(w.clone()), |s| w.and(&s)));
                         break Err((r, Some(within.unwrap_or(place))));
                     }
                 }
@@ -716,6 +723,10 @@ pub const FLOW_JUMP: f64 = 5.0;
 #[derive(Default)]
 struct Flows(Vec<Option<Stretch>>);
 
+/// The range of each variable's value over some steps (by index; `None` for one that is not a
+/// quantity, or had no value).
+type Swept = Vec<Option<(f64, f64)>>;
+
 /// Steps under one row of one region of a quantity's change relation.
 struct Stretch {
     /// The relation, its region and the row.
@@ -724,6 +735,8 @@ struct Stretch {
     seconds: f64,
     /// The quantity's net change over them (the short way round for an angle).
     net: f64,
+    /// The range of every observed quantity over them.
+    swept: Swept,
     /// How many steps of the stretch moved the quantity up, and how many down.
     ups: u32,
     downs: u32,
@@ -746,7 +759,7 @@ impl Flows {
         after: &State,
         signs: &[Option<Sign>],
         step_s: f64,
-    ) -> Option<Surprise> {
+    ) -> Option<(Surprise, Swept)> {
         let n = model.ids().count();
         if self.0.len() < n {
             self.0.resize_with(n, || None);
@@ -784,8 +797,15 @@ impl Flows {
                     net: 0.0,
                     ups: 0,
                     downs: 0,
+                    swept: quantities(model, before),
                 }),
             };
+            for (range, now) in stretch.swept.iter_mut().zip(quantities(model, after)) {
+                *range = match (*range, now) {
+                    (Some((lo, hi)), Some((x, _))) => Some((lo.min(x), hi.max(x))),
+                    _ => None,
+                };
+            }
             stretch.seconds += step_s;
             stretch.net += delta;
             match Sign::of(delta) {
@@ -816,11 +836,44 @@ impl Flows {
                 && !out.contains(Sign::Zero)
                 && stretch.net.abs() >= FLOW_SHARE * rate.per_s * stretch.seconds
             {
-                found = Some((*rel, *region, row.clone(), seen));
+                found = Some(((*rel, *region, row.clone(), seen), stretch.swept.clone()));
             }
         }
         found
     }
+}
+
+/// Every quantity's value in `state` as a range of one value (by index; `None` for a variable
+/// that is not a quantity, or has no value).
+fn quantities(model: &Model, state: &State) -> Swept {
+    model
+        .ids()
+        .map(|v| {
+            let x = state
+                .get(v)
+                .filter(|_| model.var(v).kind == VarKind::State)?;
+            Some((x, x))
+        })
+        .collect()
+}
+
+/// The ranges of a stretch ([`Flows`]) of the quantities its steps moved (not held `still`), as
+/// conditions: where the flow went against its row. An angle's range that spans more than half
+/// a turn (it went round through 180) is left out.
+fn moved_in(model: &Model, swept: &[Option<(f64, f64)>], still: &[bool]) -> OperatingRegion<VarId> {
+    let conditions = model
+        .ids()
+        .zip(swept)
+        .filter(|(v, _)| !still.get(v.index()).copied().unwrap_or(true))
+        .filter_map(|(v, range)| {
+            let (lo, hi) = (*range)?;
+            let range = Interval::new(lo, hi)
+                .ok()
+                .filter(|_| !model.var(v).angle || hi - lo <= 180.0)?;
+            Some((v, Condition::InRange(range)))
+        })
+        .collect();
+    OperatingRegion { conditions }
 }
 
 /// Each observed discrete value with its values before and after a step.
@@ -1033,6 +1086,14 @@ mod tests {
             (window..window + 4).contains(&first.step),
             "revised at step {}, window {window} steps",
             first.step
+        );
+        // Only over the levels the stretch went through, from the start down.
+        let level = model.id("level").unwrap();
+        let within = first.within.as_ref().expect("revised where it was seen");
+        let swept = within.conditions.iter().find(|(v, _)| *v == level);
+        assert!(
+            matches!(swept, Some((_, Condition::InRange(r))) if r.max() == 0.5 && r.min() > 0.45),
+            "{within:?}"
         );
         let unrevised = run_with(None);
         assert!(unrevised.revisions.is_empty());
