@@ -304,9 +304,10 @@ impl<'m> Planner<'m> {
         !turns.is_empty()
             && turns.iter().all(|row| {
                 self.undoes(relation, region, turn, row, state, |moved| {
-                    approach
-                        .iter()
-                        .all(|a| !self.goes_on(relation, a, desired, moved, state))
+                    !self.thin_event(moved.0, turn, row, state)
+                        && approach
+                            .iter()
+                            .all(|a| !self.goes_on(relation, a, desired, moved, state))
                 })
             })
     }
@@ -560,6 +561,28 @@ impl<'m> Planner<'m> {
     /// The signs `k` may change with under `row` of `relation` (mapped to the parents of `k`'s
     /// change relation by variable), in that relation's active region; `None` when the model
     /// does not say.
+    /// Whether the change of discrete `k` under `row` of `relation` is a learned event too thinly
+    /// seen to refuse a turn by: its region declares the row's evidence (a learned model) and a
+    /// rate whose standard error is as large as the rate itself, or nearly (fewer than two
+    /// events, [`THIN_EVENTS`]). A turn that dropped the load once, at a wall the region does
+    /// not know of, says little of whether turning drops it here.
+    fn thin_event(&self, k: VarId, relation: &Relation, row: &[Sign], state: &Walk<'_>) -> bool {
+        let Some(r) = self.change_relation(k) else {
+            return false;
+        };
+        let (Some(sub), Some(region)) = (
+            row_for(r, relation, row),
+            r.active(|v| state.get(v)).and_then(|i| r.region(i)),
+        ) else {
+            return false;
+        };
+        let learned = region.agreeing(&sub).is_some_and(|n| n > 0.0);
+        learned
+            && region.rate(&sub).is_some_and(|rate| {
+                rate.spread > 0.0 && (rate.per_s / rate.spread).powi(2) < THIN_EVENTS
+            })
+    }
+
     pub(crate) fn effect(
         &self,
         k: VarId,
@@ -572,6 +595,11 @@ impl<'m> Planner<'m> {
         r.table(r.active(|v| state.get(v))?)?.eval(&sub?)
     }
 }
+
+/// Fewer events than this under a learned row (read from its rate and the rate's standard error,
+/// the rate over the square root of the events) are too few to refuse a facing turn by
+/// (`Planner::turn_stops`).
+pub(crate) const THIN_EVENTS: f64 = 2.0;
 
 /// How far from straight ahead, in degrees, a bearing range reaches for a line driven past its
 /// point: a range around 0 to its nearer end, a range to one side of 0 to its farther end; at
