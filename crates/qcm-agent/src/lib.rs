@@ -41,5 +41,6 @@ pub use chain::{ActionSign, ChainEntry, FoldedChain, fold_corrections, worked_on
 pub use curious::Curious;
 pub use explore::{Babble, Chooser, explore_world};
 pub use run::{
-    AgentOptions, AgentRun, CHATTER_STEPS, Hold, MISSED, Outcome, PLACE_S, Revision, run,
+    AgentOptions, AgentRun, CHATTER_STEPS, FLOW_JUMP, FLOW_SHARE, FLOW_STEADY, FLOW_WINDOW_S, Hold,
+    MISSED, Outcome, PLACE_S, Revision, run,
 };

@@ -34,7 +34,11 @@ pub struct AgentOptions {
     /// that region, in all, so long without the change that its rate makes the wait unlikely
     /// (under 1% for events that come at that rate at random, [`MISSED`]), the row may give 0
     /// from then on (the planner no longer counts on it there), as long as another row or region
-    /// still gives that change for sure. `None` never revises.
+    /// still gives that change for sure. And a quantity that an action moves against every
+    /// sign of its row, steadily, for longer than noise can fake ([`FLOW_WINDOW_S`],
+    /// [`FLOW_SHARE`], [`FLOW_STEADY`]; a carried object driven away from where the model says
+    /// driving brings it), is a surprise too, revised only over the values the stretch went
+    /// through. `None` never revises.
     pub revise_after: Option<u32>,
     /// Holding on against turning to and fro (default 40 steps; 0 never holds): when an action's
     /// sign has been the opposite of the step before at each of the last [`CHATTER_STEPS`]
@@ -273,7 +277,7 @@ pub fn run<W: World>(
                 }
                 n_missing += u64::from(missing);
                 let stepped_now = std::mem::take(&mut stepped);
-                let against = if stepped_now {
+                let against = if stepped_now && options.revise_after.is_some() {
                     flows.step(model, binding, &prev, &state, &prev_signs, world.step_s())
                 } else {
                     None
