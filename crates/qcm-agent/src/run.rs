@@ -704,22 +704,22 @@ impl Waits {
 }
 
 /// How long a flow must have gone against its row before it counts as a surprise
-/// ([`Flows`]): longer than sensor noise and a step's jitter can fake.
+/// ([`AgentOptions::revise_after`]): longer than sensor noise and a step's jitter can fake.
 pub const FLOW_WINDOW_S: f64 = 0.5;
 
 /// The least share of its row's declared rate at which a flow that went against the row counts
-/// as a surprise ([`Flows`]): near a landmark, where a learned border sits a few degrees off the
+/// as a surprise ([`AgentOptions::revise_after`]): near a landmark, where a learned border sits a few degrees off the
 /// true one, a flow goes the other way slowly.
 pub const FLOW_SHARE: f64 = 0.5;
 
 /// The least share of a stretch's steps that must each have moved its quantity the way the
-/// stretch went ([`Flows`]): a flow the model has wrong goes the other way step after step;
+/// stretch went ([`AgentOptions::revise_after`]): a flow the model has wrong goes the other way step after step;
 /// noise on a slow change goes either way.
 pub const FLOW_STEADY: f64 = 0.8;
 
 /// A step that moves a quantity by more than this many times the most its fastest declared rate
 /// covers in a step is the world's doing (a push, an object moved), not a flow: the stretch
-/// starts again after it ([`Flows`]).
+/// starts again after it ([`AgentOptions::revise_after`]).
 pub const FLOW_JUMP: f64 = 5.0;
 
 /// For each observed quantity (by index), the stretch of steps its change relation has been
