@@ -558,9 +558,6 @@ impl<'m> Planner<'m> {
         rate.map_or(f64::INFINITY, |r| r.per_s)
     }
 
-    /// The signs `k` may change with under `row` of `relation` (mapped to the parents of `k`'s
-    /// change relation by variable), in that relation's active region; `None` when the model
-    /// does not say.
     /// Whether the change of discrete `k` under `row` of `relation` is a learned event too thinly
     /// seen to refuse a turn by: its region declares the row's evidence (a learned model) and a
     /// rate whose standard error is as large as the rate itself, or nearly (fewer than two
@@ -583,6 +580,9 @@ impl<'m> Planner<'m> {
             })
     }
 
+    /// The signs `k` may change with under `row` of `relation` (mapped to the parents of `k`'s
+    /// change relation by variable), in that relation's active region; `None` when the model
+    /// does not say.
     pub(crate) fn effect(
         &self,
         k: VarId,
