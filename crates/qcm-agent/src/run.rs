@@ -277,8 +277,16 @@ pub fn run<W: World>(
                 }
                 n_missing += u64::from(missing);
                 let stepped_now = std::mem::take(&mut stepped);
+                let step = Step {
+                    model,
+                    binding,
+                    before: &prev,
+                    after: &state,
+                    signs: &prev_signs,
+                    step_s: world.step_s(),
+                };
                 let against = if stepped_now && options.revise_after.is_some() {
-                    flows.step(model, binding, &prev, &state, &prev_signs, world.step_s())
+                    flows.step(&step)
                 } else {
                     None
                 };
@@ -295,16 +303,19 @@ pub fn run<W: World>(
                         // load nearer on one side, away on the other): it is revised only over
                         // the values its stretch went through.
                         let swept = swept.map(|box_| moved_in(model, &box_, &still));
-                        let within = place
-                            .and(&near(model, &prev, &still))
-                            .and_then(|w| swept.map_or(Some(w.clone()), |s| w.and(&s)));
+                        let within =
+                            place
+                                .and(&near(model, &prev, &still))
+                                .and_then(|w| match &swept {
+                                    Some(s) => w.and(s),
+                                    None => Some(w),
+                                });
                         break Err((r, Some(within.unwrap_or(place))));
                     }
                 }
                 if options.revise_after.is_some()
                     && stepped_now
-                    && let Some(r) =
-                        waits.missed(model, binding, &prev, &state, &prev_signs, world.step_s())
+                    && let Some(r) = waits.missed(&step)
                 {
                     break Err((r, None));
                 }
@@ -624,6 +635,17 @@ struct Waits(Vec<(WaitKey, f64)>);
 /// A row of a region of a relation.
 type WaitKey = (RelId, RegionIdx, Vec<Sign>);
 
+/// One step of the run, as a revision reads it: from `before` to `after` under the actions'
+/// `signs`, `step_s` long.
+struct Step<'a> {
+    model: &'a Model,
+    binding: &'a Binding,
+    before: &'a State,
+    after: &'a State,
+    signs: &'a [Option<Sign>],
+    step_s: f64,
+}
+
 impl Waits {
     /// Keeps the waits true after a region was listed at index `at` of the relation `rel`.
     fn shift(&mut self, rel: RelId, at: usize) {
@@ -637,17 +659,10 @@ impl Waits {
     /// declared rate): the wait grows where the value did not change, and ends where it changed.
     /// Returns a revision (the row may give 0) for the first wait grown past what the rate makes
     /// likely ([`MISSED`]).
-    fn missed(
-        &mut self,
-        model: &Model,
-        binding: &Binding,
-        before: &State,
-        after: &State,
-        signs: &[Option<Sign>],
-        step_s: f64,
-    ) -> Option<Surprise> {
-        for (k, x, y) in discrete_steps(model, binding, before, after) {
-            let Some((rel, relation, region, row)) = worked(model, binding, k, before, signs)
+    fn missed(&mut self, step: &Step<'_>) -> Option<Surprise> {
+        let (model, binding, before) = (step.model, step.binding, step.before);
+        for (k, x, y) in discrete_steps(model, binding, before, step.after) {
+            let Some((rel, relation, region, row)) = worked(model, binding, k, before, step.signs)
             else {
                 continue;
             };
@@ -666,7 +681,7 @@ impl Waits {
             let rate = here.rate(&row).map_or(0.0, |r| r.per_s);
             // A rate measured from samples (a learned row's evidence), not one written by hand:
             // a declared rate is a designer's round figure, not a frequency to test a wait by.
-            let measured = here.agreeing(&row).is_some_and(|n| n > 0.0);
+            let measured = here.measured(&row);
             if sure == Sign::Zero || !model.signs_of(k).contains(next) || rate <= 0.0 || !measured {
                 continue;
             }
@@ -682,7 +697,7 @@ impl Waits {
                 self.0[at].1 = 0.0;
                 continue;
             }
-            self.0[at].1 += step_s;
+            self.0[at].1 += step.step_s;
             // Only a row the relation can spare: another row or region still gives the sign for
             // sure, so the planner is left a way to bring the change about.
             let spare = || {
@@ -755,19 +770,21 @@ impl Flows {
     /// object away from where the model says it brings it nearer. A row without a declared
     /// rate, or a quantity held (0 seen where the model says it moves: a robot stopped at a
     /// wall), is not judged; a jump ([`FLOW_JUMP`]) starts the stretch again.
-    fn step(
-        &mut self,
-        model: &Model,
-        binding: &Binding,
-        before: &State,
-        after: &State,
-        signs: &[Option<Sign>],
-        step_s: f64,
-    ) -> Option<(Surprise, Swept)> {
+    fn step(&mut self, step: &Step<'_>) -> Option<(Surprise, Swept)> {
+        let &Step {
+            model,
+            binding,
+            before,
+            after,
+            signs,
+            step_s,
+        } = step;
         let n = model.ids().count();
         if self.0.len() < n {
             self.0.resize_with(n, || None);
         }
+        // Every quantity's value after the step, read once for all the stretches.
+        let now = quantities(model, after);
         let mut found = None;
         for (k, _) in &binding.observed {
             let var = model.var(*k);
@@ -804,8 +821,8 @@ impl Flows {
                     swept: quantities(model, before),
                 }),
             };
-            for (range, now) in stretch.swept.iter_mut().zip(quantities(model, after)) {
-                *range = match (*range, now) {
+            for (range, now) in stretch.swept.iter_mut().zip(&now) {
+                *range = match (*range, *now) {
                     (Some((lo, hi)), Some((x, _))) => Some((lo.min(x), hi.max(x))),
                     _ => None,
                 };
@@ -817,7 +834,8 @@ impl Flows {
                 Sign::Minus => stretch.downs += 1,
                 Sign::Zero => {}
             }
-            if found.is_some() || stretch.seconds < FLOW_WINDOW_S {
+            let seconds = stretch.seconds;
+            if found.is_some() || seconds < FLOW_WINDOW_S {
                 continue;
             }
             let (rel, region, row) = &stretch.at;
@@ -827,7 +845,6 @@ impl Flows {
                 Sign::Minus => stretch.downs,
                 Sign::Zero => 0,
             };
-            let n = stretch.seconds / step_s;
             let (Some(out), Some(rate)) = (
                 relation.table(*region).and_then(|t| t.eval(row)),
                 relation.region(*region).and_then(|r| r.rate(row)),
@@ -835,10 +852,10 @@ impl Flows {
                 continue;
             };
             if seen != Sign::Zero
-                && f64::from(steady) >= FLOW_STEADY * n
+                && f64::from(steady) >= FLOW_STEADY * (seconds / step_s)
                 && !out.contains(seen)
                 && !out.contains(Sign::Zero)
-                && stretch.net.abs() >= FLOW_SHARE * rate.per_s * stretch.seconds
+                && stretch.net.abs() >= FLOW_SHARE * rate.per_s * seconds
             {
                 found = Some(((*rel, *region, row.clone(), seen), stretch.swept.clone()));
             }

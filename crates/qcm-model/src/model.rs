@@ -130,6 +130,12 @@ impl Region {
             .is_none_or(|(_, range)| range.contains(x))
     }
 
+    /// Whether a row was measured from samples: the region declares evidence for it (a learned
+    /// row), which a hand-written row, and a row revised while running, do not.
+    pub fn measured(&self, row: &[Sign]) -> bool {
+        self.agreeing(row).is_some_and(|n| n > 0.0)
+    }
+
     /// How many samples agree with a row (support times purity), when the region declares its
     /// evidence.
     pub fn agreeing(&self, row: &[Sign]) -> Option<f64> {

@@ -573,8 +573,7 @@ impl<'m> Planner<'m> {
         ) else {
             return false;
         };
-        let learned = region.agreeing(&sub).is_some_and(|n| n > 0.0);
-        learned
+        region.measured(&sub)
             && region.rate(&sub).is_some_and(|rate| {
                 rate.spread > 0.0 && (rate.per_s / rate.spread).powi(2) < THIN_EVENTS
             })
