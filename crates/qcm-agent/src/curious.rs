@@ -28,7 +28,9 @@
 //! has no plan for, until the next relearning), one reached rests for a while. A rare event
 //! ends the quest and calls for relearning, and so do enough surprises; a relearning waits only
 //! until the trace has grown by a sixteenth since the last, which keeps the cost of relearning
-//! from scratch linear in the trace's length.
+//! from scratch linear in the trace's length. While it follows a plan, an action the plan has
+//! turned to and fro at every step is held for a while, as a run holds it
+//! ([`crate::AgentOptions::chatter_hold`]).
 //!
 //! It reads nothing but the world's observed values and its own model (the variables' kinds,
 //! declared ranges and bearings, its learned relations): no simulator internals, no ground
@@ -45,6 +47,7 @@ use rand::RngExt;
 use rand_chacha::ChaCha8Rng;
 
 use crate::explore::{Babble, Chooser};
+use crate::run::Chatter;
 
 /// Steps between two relearnings (fewer after surprises and rare events).
 const RELEARN_EVERY: usize = 400;
@@ -89,6 +92,10 @@ const SET_ASIDE_LIMIT: usize = 2;
 const FORGET_ROWS: usize = 6000;
 /// Chance that a quest is drawn from another aim than the first one that has a goal.
 const OTHER_AIM: f64 = 0.25;
+/// Steps an action's sign is held once the plan has turned it to and fro (as a run holds it by
+/// default, see [`crate::AgentOptions::chatter_hold`]): a goal whose plan sends the robot back
+/// and forth across a landmark would otherwise be set aside as stalled, and never reached.
+const CHATTER_HOLD: u32 = 40;
 
 /// Why a goal is worth pursuing, in the order of pursuit.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord)]
@@ -183,6 +190,8 @@ pub struct Curious {
     babbling: u32,
     /// One controller per world action the learned model knows.
     controllers: Vec<Option<Controller>>,
+    /// Per world action, the signs the plan asked lately and a hold against turning to and fro.
+    chatter: Vec<Chatter>,
     /// What the last step's rows predicted: the variable (index into the world's) whose
     /// change was predicted, and the sign.
     predictions: Vec<(usize, Sign)>,
@@ -199,6 +208,7 @@ impl Curious {
             schema,
             observed: world.observed(),
             controllers: vec![None; actions.len()],
+            chatter: vec![Chatter::default(); actions.len()],
             actions,
             model: None,
             learned: None,
@@ -1088,6 +1098,7 @@ impl Curious {
             self.steps_on_quest = 0;
             self.trying = 0;
             self.nearest = (f64::INFINITY, 0);
+            self.chatter.fill_with(Chatter::default);
         }
         let Some(quest) = self.quest.clone() else {
             self.babbling = 60;
@@ -1117,11 +1128,16 @@ impl Curious {
                 }
             }
         } else if self.steps_on_quest < PATIENCE && !stalled {
-            for (slot, controller) in signs.iter_mut().zip(&mut self.controllers) {
-                *slot = controller
+            for ((slot, controller), chatter) in signs
+                .iter_mut()
+                .zip(&mut self.controllers)
+                .zip(&mut self.chatter)
+            {
+                let asked = controller
                     .as_mut()
                     .and_then(|c| c.choose(&model, &plan))
                     .map(|c| c.sign);
+                *slot = chatter.step(asked, CHATTER_HOLD).0;
             }
         }
         if signs.iter().any(Option::is_some) {

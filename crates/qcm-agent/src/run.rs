@@ -134,7 +134,7 @@ pub struct Hold {
 /// Per action, the signs of the last steps and a hold in progress (see
 /// [`AgentOptions::chatter_hold`]).
 #[derive(Debug, Clone, Default)]
-struct Chatter {
+pub(crate) struct Chatter {
     /// The signs executed at the last [`CHATTER_STEPS`] steps, oldest first.
     last: std::collections::VecDeque<Option<Sign>>,
     /// Steps of the hold left, and the sign held.
@@ -145,7 +145,7 @@ impl Chatter {
     /// The sign to execute when the plan asks for `asked`: the held one during a hold. A hold of
     /// the sign asked now begins (returning `true`) where it reverses the last sign once more,
     /// after the signs reversed at each of the last [`CHATTER_STEPS`] steps.
-    fn step(&mut self, asked: Option<Sign>, hold_for: u32) -> (Option<Sign>, bool) {
+    pub(crate) fn step(&mut self, asked: Option<Sign>, hold_for: u32) -> (Option<Sign>, bool) {
         let mut began = false;
         let sign = match asked {
             Some(_) if self.hold.0 > 0 => {
