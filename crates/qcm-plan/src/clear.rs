@@ -292,10 +292,9 @@ impl<'m> Planner<'m> {
         {
             return None;
         }
-        // As the reach rule does: no band narrower than one turning step, which a turn in place
-        // would step over, to and fro, without ever landing in it.
+        // As the reach rule does: no band narrower than one turning step.
         let step = self.step_turn(bearing, state).unwrap_or(0.0);
-        let tolerance = (aim - least).max((step / 2.0).max(self.options.face_floor_deg));
+        let tolerance = (aim - least).max(self.bearing_floor(step));
         let passes = wrap_deg(at.bearing).signum() == side
             && (least..=aim + tolerance).contains(&wrap_deg(at.bearing).abs());
         if passes && !blocked(&points, target, 0.0) {

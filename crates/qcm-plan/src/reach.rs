@@ -138,7 +138,7 @@ impl<'m> Planner<'m> {
                 // control step can set); aim, when facing, at half the reach. The gap between
                 // the two is the hysteresis that keeps the robot from correcting every step.
                 let step = self.step_turn(bearing, state).unwrap_or(0.0);
-                let floor = (step / 2.0).max(self.options.face_floor_deg);
+                let floor = self.bearing_floor(step);
                 let now = state.get(bearing)?;
                 let off_line = d * wrap_deg(now).to_radians().sin().abs();
                 // One more turning step toward 0 would leave the region where the approach works
@@ -439,6 +439,13 @@ impl<'m> Planner<'m> {
             .map(|(_, rate)| rate.per_s)
             .fold(0.0, f64::max);
         (fastest > 0.0).then_some(fastest * step_s)
+    }
+
+    /// The finest bearing tolerance, in degrees, a turn of `step` degrees a step can land in:
+    /// half a step each side (a narrower band a turn in place steps over, one way and back), and
+    /// no less than [`PlanOptions::face_floor_deg`](crate::PlanOptions::face_floor_deg).
+    pub(crate) fn bearing_floor(&self, step: f64) -> f64 {
+        (step / 2.0).max(self.options.face_floor_deg)
     }
 
     /// Whether working `row` of `relation` in `region` may undo one of the region's sign
