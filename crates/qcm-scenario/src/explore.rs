@@ -1,7 +1,8 @@
 //! Exploration: drive the simulated robot with a policy and record a trace for the learner.
 //!
-//! Every episode starts from the scenario's layout with the robot at a random free pose, the
-//! button unpressed and the wall as the layout has it. Policies:
+//! Every episode starts from the scenario's layout with the robot at a random free pose (never
+//! inside the standing wall's ring, from where it could reach nothing else), the button
+//! unpressed and the wall as the layout has it. Policies:
 //!
 //! - `babble`: random Drive signs, each held for a random 10 to 90 steps;
 //! - `guided`: a scripted tour of the interesting places, standing in for the paper's manual
@@ -372,6 +373,14 @@ fn random_start(
             object,
             ..spec.layout
         };
+        // Inside the standing wall's ring the robot can reach nothing but the wall for the
+        // whole episode: not the button, not the object (11 of the 200 episodes of the guided
+        // tours of seeds 1 to 20, 24,000 steps each, started there).
+        let inside_ring =
+            !layout.wall_open && layout.robot.distance(layout.green) < params.wall_inner_radius_m();
+        if inside_ring {
+            continue;
+        }
         match World::new(params, layout) {
             Ok(world) => return Ok(world),
             Err(e) => last_error = Some(e),
@@ -429,6 +438,15 @@ enum Leg {
     /// blocks an approach.
     Free(Sign, u32),
 }
+
+/// Steps the guided tour drives on once clear of what blocked an approach.
+const DETOUR_STEPS: u32 = 40;
+
+/// Steps the guided tour pushes on against what blocks an approach before it turns clear: the
+/// samples that teach that the bumper stops the robot whatever it faces (without them, the
+/// learned motion has no bumper context where the robot faces its target, and its plans drive
+/// into the wall for ever).
+const PUSH_STEPS: u32 = 30;
 
 /// The scripted tour.
 #[derive(Debug, Default)]
@@ -516,15 +534,17 @@ impl Chooser for Guided {
                     let going = value(&format!("dist_{e}")) > reach
                         && self.steps_in_leg < n
                         && !needs_object;
-                    // Blocked on the way (by the standing wall, say): turn clear, drive on a
-                    // little, face the target again and go on approaching; a few times at most.
+                    // Blocked on the way (by the standing wall, say): push on a moment (what
+                    // teaches that the bumper stops the robot), turn clear, drive on a little,
+                    // face the target again and go on approaching; a few times at most.
                     // Carrying the object to the wall is the lesson of that leg, so it stops.
                     if going && value("bumper") > 0.5 && e != "obj_green" && self.detours < 6 {
                         self.detours += 1;
                         for leg in [
                             Leg::Face(e),
-                            Leg::Hold(Sign::Zero, 40),
+                            Leg::Hold(Sign::Zero, DETOUR_STEPS),
                             Leg::Free(self.free_turn.unwrap_or(Sign::Plus), 200),
+                            Leg::Hold(Sign::Zero, PUSH_STEPS),
                         ] {
                             self.legs.push_front(leg);
                         }

@@ -137,18 +137,20 @@ fn the_guided_tour_of_seed_2_over_random_layouts_gives_a_working_model() {
     assert!(verdict.working, "{verdict:?}");
 }
 
-/// Learned from noisy sensors: 48,000 guided steps of seed 17 in the world of
+/// Learned from noisy sensors: 48,000 guided steps of seed 2 in the world of
 /// `scenarios/faults/noise.ron` (1 cm, 2 degrees, 2% of the observations missing), read over
 /// 12-step windows with 30% of contradicting samples tolerated, give a model that is working in
 /// that world (the canonical task and at least 95% of the 200 layouts the hand-written model
 /// completes there). With the learner's defaults (a window of one step) the same trace gives a
-/// model that completes none of them.
+/// model that completes none of them. (Seed 17 was the one seed of 20 whose model was working
+/// until the exploration kept its episodes from starting inside the standing wall's ring and
+/// the guided tour pushed on against what blocks it; 13 of 20 are now.)
 #[test]
-fn the_noisy_guided_tour_of_seed_17_gives_a_working_model_read_over_windows() {
+fn the_noisy_guided_tour_of_seed_2_gives_a_working_model_read_over_windows() {
     let noisy = Scenario::load(common::repo("scenarios/faults/noise.ron")).expect("loads");
     let set = WorkingSet::standard(&noisy, || {}).expect("computes");
     let mut options = qcm_scenario::ExploreOptions::new(48_000, Policy::Guided);
-    options.seed = 17;
+    options.seed = 2;
     let exploration = explore(&noisy, &options, &mut |_| {}).expect("explores");
     let judged = |learn: &qcm_scenario::LearnOptions| {
         let learned =

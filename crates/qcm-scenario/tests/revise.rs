@@ -27,11 +27,13 @@ fn without_and_with_revisions(seed: u64, steps: u64, layout: usize) -> (Report, 
 
 #[test]
 fn a_model_revised_while_running_gets_round_the_wall() {
-    // Guided seed 2 at 24,000 steps: its bumper relation does not know that the turn toward the
-    // button presses the bumper at the wall (seed 1 at 48,000 steps was the example until the
-    // planner kept its lines clear of the band where driving presses: it no longer needs the
-    // revisions there). Layout 2 of the working set: the wall between the robot and the button.
-    let (fixed, revised) = without_and_with_revisions(2, 24_000, 2);
+    // Guided seed 3 at 24,000 steps: its bumper relation does not know that the turn toward the
+    // button presses the bumper at the wall. Layout 19 of the working set: the wall between the
+    // robot and the button, where the robot turns clear of the wall and back into it for the
+    // whole run. (Seed 1 at 48,000 steps was the example until the planner kept its lines clear
+    // of the band where driving presses, and seed 2 until the exploration kept its episodes
+    // from starting inside the standing wall's ring.)
+    let (fixed, revised) = without_and_with_revisions(3, 24_000, 19);
     assert!(!fixed.success, "{}", qcm_scenario::summary(&fixed));
     assert!(fixed.revisions.is_empty());
 
@@ -48,14 +50,16 @@ fn a_model_revised_while_running_gets_round_the_wall() {
     assert!(text.contains("model revised while running:"), "{text}");
 }
 
-/// The other way round: a learned grip that does not come. Guided seed 6's model at 24,000 steps
-/// says driving on grips the object 0.24 to 0.26 m from it (17 samples, 71% of them gripping);
-/// on layout 1 of the working set it drives there and waits for the grip for the whole run.
-/// Revised once it has driven there for longer than the learned rate of the grip makes likely,
-/// it no longer counts on that row, grips by the others, and completes the task.
+/// The other way round: a learned grip that does not come. Guided seed 7's model at 24,000 steps
+/// says driving on grips the object 0.238 to 0.254 m from it with the object less than 11.4
+/// degrees left of ahead (13 stays, every one gripping); on layout 43 of the working set it
+/// drives there and waits for the grip for the whole run. Revised once it has driven there for
+/// longer than the learned rate of the grip makes likely, it no longer counts on that row, grips
+/// by the others, and completes the task. (Seed 6, layout 1, was the example until the
+/// exploration kept its episodes from starting inside the standing wall's ring.)
 #[test]
 fn a_model_revised_while_running_gives_up_a_grip_that_does_not_come() {
-    let (fixed, revised) = without_and_with_revisions(6, 24_000, 1);
+    let (fixed, revised) = without_and_with_revisions(7, 24_000, 43);
     assert!(!fixed.success, "{}", qcm_scenario::summary(&fixed));
     assert!(revised.success, "{}", qcm_scenario::summary(&revised));
     assert!(
