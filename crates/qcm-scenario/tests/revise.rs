@@ -51,8 +51,8 @@ fn a_model_revised_while_running_gets_round_the_wall() {
 }
 
 /// The other way round: a learned grip that does not come. Guided seed 7's model at 24,000 steps
-/// says driving on grips the object 0.238 to 0.254 m from it with the object less than 11.4
-/// degrees left of ahead (13 stays, every one gripping); on layout 43 of the working set it
+/// says driving on grips the object 0.238 to 0.254 m from it with the object's bearing below
+/// 11.4 degrees (13 stays, every one gripping); on layout 43 of the working set it
 /// drives there and waits for the grip for the whole run. Revised once it has driven there for
 /// longer than the learned rate of the grip makes likely, it no longer counts on that row, grips
 /// by the others, and completes the task. (Seed 6, layout 1, was the example until the
