@@ -11,12 +11,18 @@
 //!    happened) of the quantity that the steps from which the change could start were least
 //!    often as near, then the actions most often taken then. A change seen but never undone (a
 //!    latch) waits for the second half of an episode: causing it ends what can be explored
-//!    before it;
+//!    before it. For the same reason every other change is counted apart under each value of
+//!    the latches (a grip before the wall is gone and one after it are two events): what can
+//!    only be explored before a latch (carrying an object to a wall that still stands) is
+//!    sought before it, and not left to chance;
 //! 2. **the edges of its experience**: beyond the least and the greatest value of each quantity
 //!    seen with the discrete values it has now, as far as the variable's declared range goes.
 //!    Events happen at edges (contact, limits), and how far a value goes may hang on a discrete
-//!    state (a carried object that a wall stops). In a discrete state it has rarely been in
-//!    (under [`RARE_CONTEXT`] of the steps), the edges come first;
+//!    state (a carried object that a wall stops). An edge is scored by the steps that were
+//!    there, divided by how many edge widths of the declared range its goal opens unseen: a
+//!    distance seen no nearer than 0.5 m, whose declared range goes down to 0, comes before one
+//!    whose far end has just been pushed one width further. In a discrete state it has rarely
+//!    been in (under [`RARE_CONTEXT`] of the steps), the edges come first;
 //! 3. **landmarks it is unsure of**: the band of a landmark's uncertainty, trying each action;
 //! 4. **states its model predicted wrongly**: where a row it was sure of was contradicted, back
 //!    to the region of that state, with the same actions;
@@ -137,9 +143,20 @@ struct ChangeSeen {
     var: VarId,
     from: Sign,
     change: Sign,
+    /// The values of the latches (see [`Curious::is_latch`]) it was counted under: a change of
+    /// another value is counted apart before and after each latch, since what can be explored
+    /// before a latch must be explored before it.
+    given: Vec<(VarId, Sign)>,
     count: u32,
     /// The rows before each time it happened (episode, row), the first [`FEW_EVENTS`].
     at: Vec<(usize, usize)>,
+}
+
+impl ChangeSeen {
+    /// The latches' values it was counted under, as signs (empty when none).
+    fn given_text(&self) -> String {
+        self.given.iter().map(|(_, sign)| sign.as_char()).collect()
+    }
 }
 
 /// A step whose change contradicted the model's row: the values before it and the actions.
@@ -430,10 +447,11 @@ impl Curious {
                             goal: goal.clone(),
                             try_actions: parents.iter().copied().zip(row).collect(),
                             key: format!(
-                                "event#{}#{}{}#{region_idx}#{row_text}",
+                                "event#{}#{}{}{}#{region_idx}#{row_text}",
                                 model.name(seen.var),
                                 seen.from,
-                                seen.change
+                                seen.change,
+                                seen.given_text(),
                             ),
                         },
                     ));
@@ -457,6 +475,15 @@ impl Curious {
                 && self
                     .value(sensed, model.name(c.var))
                     .is_some_and(|x| Sign::of(x) == c.from)
+                && self.holds_given(model, sensed, c)
+        })
+    }
+
+    /// Whether the latches have the values a change was counted under.
+    fn holds_given(&self, model: &Model, sensed: &[Option<f64>], change: &ChangeSeen) -> bool {
+        change.given.iter().all(|(var, sign)| {
+            self.value(sensed, model.name(*var))
+                .is_some_and(|x| Sign::of(x) == *sign)
         })
     }
 
@@ -465,13 +492,7 @@ impl Curious {
     /// leaves nothing to learn about the wall), so latches wait for the second half of an
     /// episode.
     fn is_latch(&self, change: &ChangeSeen) -> bool {
-        let to = Sign::of(f64::from(change.from.value() + change.change.value()));
-        change.count > 0
-            && self
-                .changes
-                .iter()
-                .filter(|c| c.var == change.var && c.from == to && c.change == -change.change)
-                .all(|c| c.count == 0)
+        is_latch(&self.changes, change)
     }
 
     /// Where a change seen fewer than [`FEW_EVENTS`] times happened, for changes no row of the
@@ -578,10 +599,11 @@ impl Curious {
                     goal: Goal(vec![start, there]),
                     try_actions,
                     key: format!(
-                        "replay#{}#{}{}",
+                        "replay#{}#{}{}{}",
                         model.name(seen.var),
                         seen.from,
-                        seen.change
+                        seen.change,
+                        seen.given_text(),
                     ),
                 },
             ));
@@ -780,7 +802,11 @@ impl Curious {
             let (Some(was), Some(now)) = (before(name), self.value(sensed, name)) else {
                 continue;
             };
-            if Sign::of(was) == seen.from && Sign::of(now - was) == seen.change {
+            let given = seen
+                .given
+                .iter()
+                .all(|(var, sign)| before(model.name(*var)).is_some_and(|x| Sign::of(x) == *sign));
+            if given && Sign::of(was) == seen.from && Sign::of(now - was) == seen.change {
                 self.relearn_now = true;
                 self.quest = None;
             }
@@ -860,43 +886,100 @@ fn spec_of<'s>(spec: &'s ModelSpec, target: &str) -> Option<&'s RelationSpec> {
 }
 
 /// How often each change of each discrete value (from every value to every other) happens
-/// between two rows of an episode.
+/// between two rows of an episode. A change of a value that is not a latch is counted apart
+/// under each combination of the latches' values it started from (see [`ChangeSeen::given`]).
 fn changes_seen(model: &Model, trace: &Trace) -> Vec<ChangeSeen> {
-    let mut changes = Vec::new();
-    for var in model.observed() {
-        if model.var(var).kind != VarKind::Discrete {
-            continue;
-        }
-        let Some(col) = trace.column(model.name(var)) else {
-            continue;
+    let discrete: Vec<(VarId, usize)> = model
+        .observed()
+        .filter(|var| model.var(*var).kind == VarKind::Discrete)
+        .filter_map(|var| Some((var, trace.column(model.name(var))?)))
+        .collect();
+    let count = |var: VarId, col: usize, from: Sign, to: Sign, given: &[(usize, Sign)]| {
+        let mut change = ChangeSeen {
+            var,
+            from,
+            change: Sign::of(f64::from(to.value() - from.value())),
+            given: Vec::new(),
+            count: 0,
+            at: Vec::new(),
         };
+        for (episode, rows) in trace.episodes.iter().enumerate() {
+            for (row, w) in rows.windows(2).enumerate() {
+                let under = given.iter().all(|(c, sign)| Sign::of(w[0][*c]) == *sign);
+                if under && Sign::of(w[0][col]) == from && Sign::of(w[1][col]) == to {
+                    change.count = change.count.saturating_add(1);
+                    if change.at.len() < FEW_EVENTS as usize {
+                        change.at.push((episode, row));
+                    }
+                }
+            }
+        }
+        change
+    };
+    let mut changes = Vec::new();
+    for &(var, col) in &discrete {
         let signs = model.signs_of(var);
         for from in signs.iter() {
             for to in signs.iter().filter(|s| *s != from) {
-                let change = Sign::of(f64::from(to.value() - from.value()));
-                let mut count = 0u32;
-                let mut at = Vec::new();
-                for (episode, rows) in trace.episodes.iter().enumerate() {
-                    for (row, w) in rows.windows(2).enumerate() {
-                        if Sign::of(w[0][col]) == from && Sign::of(w[1][col]) == to {
-                            count = count.saturating_add(1);
-                            if at.len() < FEW_EVENTS as usize {
-                                at.push((episode, row));
-                            }
-                        }
-                    }
-                }
-                changes.push(ChangeSeen {
-                    var,
-                    from,
-                    change,
-                    count,
-                    at,
-                });
+                changes.push(count(var, col, from, to, &[]));
             }
         }
     }
-    changes
+    let latches: Vec<(VarId, usize)> = discrete
+        .iter()
+        .copied()
+        .filter(|(var, _)| {
+            changes
+                .iter()
+                .any(|c| c.var == *var && is_latch(&changes, c))
+        })
+        .collect();
+    if latches.is_empty() {
+        return changes;
+    }
+    // The combinations of the latches' values the trace has been in.
+    let mut states: Vec<Vec<(usize, Sign)>> = Vec::new();
+    for row in trace.episodes.iter().flatten() {
+        let state: Vec<(usize, Sign)> = latches
+            .iter()
+            .map(|(_, c)| (*c, Sign::of(row[*c])))
+            .collect();
+        if !states.contains(&state) {
+            states.push(state);
+        }
+    }
+    let mut apart: Vec<ChangeSeen> = changes
+        .iter()
+        .filter(|c| latches.iter().any(|(v, _)| *v == c.var))
+        .cloned()
+        .collect();
+    for &(var, col) in discrete.iter().filter(|d| !latches.contains(d)) {
+        let signs = model.signs_of(var);
+        for from in signs.iter() {
+            for to in signs.iter().filter(|s| *s != from) {
+                for state in &states {
+                    let mut under = count(var, col, from, to, state);
+                    under.given = latches
+                        .iter()
+                        .zip(state)
+                        .map(|((var, _), (_, sign))| (*var, *sign))
+                        .collect();
+                    apart.push(under);
+                }
+            }
+        }
+    }
+    apart
+}
+
+/// Whether `change` has been seen but never undone among `changes` (see [`Curious::is_latch`]).
+fn is_latch(changes: &[ChangeSeen], change: &ChangeSeen) -> bool {
+    let to = Sign::of(f64::from(change.from.value() + change.change.value()));
+    change.count > 0
+        && changes
+            .iter()
+            .filter(|c| c.var == change.var && c.from == to && c.change == -change.change)
+            .all(|c| c.count == 0)
 }
 
 /// The least and the greatest value of a column, if they differ.
@@ -990,8 +1073,18 @@ fn edge_quests(
             let Some(subgoal) = ranged(model, id, goal.0, goal.1) else {
                 continue;
             };
+            // How much unseen range the goal opens, in edge widths: an edge is worth more the
+            // more of the declared range lies beyond it unseen.
+            let unseen = if end == "low" {
+                lo - goal.0
+            } else {
+                goal.1 - hi
+            };
             let key = format!("edge#{}#{end}#{context}", var.name);
-            quests.push((there as f64, Quest::to(Aim::Edge, subgoal, key)));
+            quests.push((
+                there as f64 / (1.0 + unseen.max(0.0) / width),
+                Quest::to(Aim::Edge, subgoal, key),
+            ));
         }
     }
     quests
@@ -1147,5 +1240,83 @@ impl Curious {
             self.set_quest_aside(&quest, plan.attained, trace.n_rows());
             self.babble.choose(sensed, rng, trace)
         }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A door that, once opened, stays open (a latch), and a lamp switched on and off.
+    fn model() -> Model {
+        qcm_model::load_str(
+            r#"(
+                name: "door",
+                actions: [(name: "push", values: "0+")],
+                discretes: [
+                    (name: "open", values: "0+"),
+                    (name: "lamp", values: "0+"),
+                ],
+                relations: [],
+            )"#,
+            "door.ron",
+        )
+        .expect("the test model loads")
+    }
+
+    fn trace(rows: &[[f64; 3]]) -> Trace {
+        let mut trace = Trace::new(vec!["push".into(), "open".into(), "lamp".into()]);
+        trace.start_episode();
+        for row in rows {
+            trace.push(row.to_vec());
+        }
+        trace
+    }
+
+    fn count(changes: &[ChangeSeen], model: &Model, name: &str, given: &str) -> Vec<u32> {
+        let var = model.id(name).expect("a variable of the test model");
+        changes
+            .iter()
+            .filter(|c| c.var == var && c.given_text() == given)
+            .map(|c| c.count)
+            .collect()
+    }
+
+    #[test]
+    fn a_change_is_counted_apart_before_and_after_a_latch() {
+        let model = model();
+        // The lamp goes on and off twice with the door shut (the second time off as the door
+        // opens, never to shut: a change counts under the values it started from), then on
+        // once more with the door open.
+        let rows = [
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0],
+            [1.0, 1.0, 0.0],
+            [0.0, 1.0, 1.0],
+        ];
+        let changes = changes_seen(&model, &trace(&rows));
+        // The door's own opening (0 to +) and shutting (+ to 0), counted over the whole trace.
+        assert_eq!(count(&changes, &model, "open", ""), vec![1, 0]);
+        // The lamp's changes (on, then off), with the door shut and with it open.
+        assert_eq!(count(&changes, &model, "lamp", "0"), vec![2, 2]);
+        assert_eq!(count(&changes, &model, "lamp", "+"), vec![1, 0]);
+        assert!(count(&changes, &model, "lamp", "").is_empty());
+    }
+
+    #[test]
+    fn without_a_latch_every_change_is_counted_over_the_whole_trace() {
+        let model = model();
+        // The door opens and shuts again: it is no latch.
+        let rows = [
+            [0.0, 0.0, 0.0],
+            [0.0, 1.0, 1.0],
+            [0.0, 0.0, 0.0],
+            [0.0, 0.0, 1.0],
+        ];
+        let changes = changes_seen(&model, &trace(&rows));
+        assert_eq!(count(&changes, &model, "open", ""), vec![1, 1]);
+        assert_eq!(count(&changes, &model, "lamp", ""), vec![2, 1]);
     }
 }
