@@ -157,6 +157,14 @@ impl ChangeSeen {
     fn given_text(&self) -> String {
         self.given.iter().map(|(_, sign)| sign.as_char()).collect()
     }
+
+    /// Whether the latches have the values it was counted under, at a step whose values
+    /// `value` gives.
+    fn holds_given(&self, value: impl Fn(VarId) -> Option<f64>) -> bool {
+        self.given
+            .iter()
+            .all(|(var, sign)| value(*var).is_some_and(|x| Sign::of(x) == *sign))
+    }
 }
 
 /// A step whose change contradicted the model's row: the values before it and the actions.
@@ -475,15 +483,7 @@ impl Curious {
                 && self
                     .value(sensed, model.name(c.var))
                     .is_some_and(|x| Sign::of(x) == c.from)
-                && self.holds_given(model, sensed, c)
-        })
-    }
-
-    /// Whether the latches have the values a change was counted under.
-    fn holds_given(&self, model: &Model, sensed: &[Option<f64>], change: &ChangeSeen) -> bool {
-        change.given.iter().all(|(var, sign)| {
-            self.value(sensed, model.name(*var))
-                .is_some_and(|x| Sign::of(x) == *sign)
+                && c.holds_given(|var| self.value(sensed, model.name(var)))
         })
     }
 
@@ -802,10 +802,7 @@ impl Curious {
             let (Some(was), Some(now)) = (before(name), self.value(sensed, name)) else {
                 continue;
             };
-            let given = seen
-                .given
-                .iter()
-                .all(|(var, sign)| before(model.name(*var)).is_some_and(|x| Sign::of(x) == *sign));
+            let given = seen.holds_given(|var| before(model.name(var)));
             if given && Sign::of(was) == seen.from && Sign::of(now - was) == seen.change {
                 self.relearn_now = true;
                 self.quest = None;
